@@ -1,0 +1,97 @@
+"""From a validated scenario to the objects a run needs: plant, controller, reference, disturbances.
+
+This is the one place that reads both the plant's truth and the controller's model from the
+scenario, and it keeps them apart: the controller gets a `ControllerModel` built from its own
+reference parameters, never the plant's payload.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from sandbox.config.scenario import Scenario
+from sandbox.control.allocation import TensionAllocator
+from sandbox.control.geometric import ControllerModel
+from sandbox.control.registry import build_controller
+from sandbox.conventions import E3, cross
+from sandbox.disturbances import build_disturbances
+from sandbox.plant.pybullet_plant import InitialState, PlantSpec, PyBulletPlant
+from sandbox.plant.urdf_params import QuadrotorParams, read_quadrotor, resolve_urdf
+from sandbox.references import build_trajectory
+
+
+def attachment_points(s: Scenario) -> np.ndarray:
+    n = s.quadrotors.count
+    if s.cables.attachment_points_m is not None:
+        return np.array(s.cables.attachment_points_m, dtype=float)
+    angles = 2.0 * np.pi * np.arange(n) / n
+    r = s.cables.attachment_radius_m
+    return np.column_stack([r * np.cos(angles), r * np.sin(angles), np.full(n, s.cables.attachment_height_m)])
+
+
+def cable_lengths(s: Scenario) -> np.ndarray:
+    length = s.cables.length_m
+    return np.array(length if isinstance(length, list) else [length] * s.quadrotors.count, dtype=float)
+
+
+def equilibrium(s: Scenario, quad: QuadrotorParams, rho: np.ndarray, x0: np.ndarray, R0: np.ndarray) -> InitialState:
+    """Rest state with the cables taut at the configured angle: the cable forces are what the
+    controller's allocation would ask for to hold the TRUE payload still (so F = m0 g e3, M = 0),
+    and each quadrotor's thrust axis balances its weight plus its cable's pull.
+
+    Each rod's weight is shared by its two ends, so the payload carries half of every rod and each
+    quadrotor the other half of its own; with that the rest state holds to machine precision."""
+    g = s.plant.gravity_mps2
+    rod = s.cables.rod_mass_kg
+    n = rho.shape[0]
+    allocator = TensionAllocator(rho, np.deg2rad(s.controller.allocation.cable_angle_deg))
+    mu = np.array(allocator.allocate(R0.tolist(), (s.payload.mass_kg + 0.5 * n * rod) * g * E3, np.zeros(3)))
+    tension = np.linalg.norm(mu, axis=1)
+    q = -mu / tension[:, None]
+    thrust_vec = (quad.mass + 0.5 * rod) * g * E3 - tension[:, None] * q  # f b3 = m g e3 - T q
+    b3 = thrust_vec / np.linalg.norm(thrust_vec, axis=1, keepdims=True)
+    b2 = cross(b3, np.array([1.0, 0.0, 0.0]))
+    b2 /= np.linalg.norm(b2, axis=1, keepdims=True)
+    R = np.stack([cross(b2, b3), b2, b3], axis=2)
+    return InitialState(x0=x0, R0=R0, q=q, R=R, tension=tension)
+
+
+@dataclass
+class Assembly:
+    scenario: Scenario
+    plant: PyBulletPlant
+    controller: object
+    trajectory: object
+    disturbances: object
+    quad: QuadrotorParams
+    rho: np.ndarray
+    cable_length: np.ndarray
+
+
+def build_plant(s: Scenario, quad: QuadrotorParams, rho, lengths, x0, R0) -> PyBulletPlant:
+    spec = PlantSpec(
+        payload_urdf=str(resolve_urdf(s.payload.urdf)), payload_mass=s.payload.mass_kg,
+        payload_inertia=np.array(s.payload.inertia_kgm2), quad_urdf=str(resolve_urdf(s.quadrotors.urdf)), quad=quad,
+        rho=rho, cable_length=lengths, rod_mass=s.cables.rod_mass_kg, physics_hz=s.rates.physics_hz,
+        solver=s.plant.solver, solver_iterations=s.plant.solver_iterations, gravity=s.plant.gravity_mps2)
+    return PyBulletPlant(spec, equilibrium(s, quad, rho, x0, R0))
+
+
+def controller_model(s: Scenario, quad: QuadrotorParams, rho, lengths) -> ControllerModel:
+    n = s.quadrotors.count
+    return ControllerModel(rho=rho, cable_length=lengths, quad_mass=np.full(n, quad.mass),
+                           quad_inertia=np.tile(quad.inertia_diag, (n, 1)), gravity=s.plant.gravity_mps2)
+
+
+def assemble(s: Scenario) -> Assembly:
+    quad = read_quadrotor(resolve_urdf(s.quadrotors.urdf))
+    rho = attachment_points(s)
+    lengths = cable_lengths(s)
+    trajectory = build_trajectory(s.trajectory)
+    start = trajectory.sample(np.zeros(1))
+    plant = build_plant(s, quad, rho, lengths, start.x[0], start.R[0])
+    controller = build_controller(s.controller, controller_model(s, quad, rho, lengths), 1.0 / s.rates.control_hz)
+    disturbances = build_disturbances(s.disturbances, s.quadrotors.count, s.seed)
+    return Assembly(s, plant, controller, trajectory, disturbances, quad, rho, lengths)

@@ -1,0 +1,76 @@
+"""Controller section of a scenario. Defaults are the paper's Section V values where it gives them;
+the cable-level and quadrotor-level gains, which the paper does not give, are the ones the shared
+feasibility study found stable (cable kq 100, kw 20; attitude 2500 J and 100 J, about 50 rad/s)."""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+import msgspec
+
+from sandbox.config.types import NonNegativeFloat, PositiveFloat, PositiveVec3, Strict
+
+CONTROLLER_NAMES = ("baseline",)
+
+
+class ReferenceModel(Strict):
+    """The controller's own payload model m0', J0' (never the plant's true values)."""
+
+    payload_mass_kg: PositiveFloat = 1.0
+    payload_inertia_kgm2: PositiveVec3 = (0.125, 0.125, 1.0 / 6.0)
+
+
+class PayloadGains(Strict):
+    """First level, Eqs. 8-9, and the Q_j of the Lyapunov equation for P_j."""
+
+    kp: PositiveVec3 = (20.0, 20.0, 1000.0)
+    kd: PositiveVec3 = (10.0, 10.0, 200.0)
+    kR: PositiveFloat = 20.0
+    kOmega: PositiveFloat = 10.0
+    # Diagonals of Q_1, Q_2, Q_3 (each 2x2 diagonal).
+    Q: tuple[tuple[PositiveFloat, PositiveFloat], tuple[PositiveFloat, PositiveFloat],
+             tuple[PositiveFloat, PositiveFloat]] = ((0.05, 0.05), (0.05, 0.05), (1.0, 1.0))
+    # Eq. 9 as printed has no Omega x J Omega term; Lee 2018 has it. Off = the paper's reading.
+    gyroscopic_compensation: bool = False
+
+
+class IntegralGains(Strict):
+    """Integral compensations, Eqs. 14-17."""
+
+    enabled: bool = True
+    h_x0: NonNegativeFloat = 1.0
+    h_R0: NonNegativeFloat = 0.1
+    h_xi: NonNegativeFloat = 0.1
+    c_q: NonNegativeFloat = 0.01
+
+
+class AllocationConfig(Strict):
+    # Hover angle of every cable from the vertical, set by an internal null-space force (Eq. 3 + N).
+    # The system starts at rest in the equilibrium this allocation defines.
+    cable_angle_deg: Annotated[float, msgspec.Meta(ge=0, lt=80)] = 30.0
+
+
+class CableGains(Strict):
+    """Cable direction control u_i_perp of Lee 2018 (Sec. IV-C)."""
+
+    kq: PositiveFloat = 100.0
+    kw: PositiveFloat = 20.0
+
+
+class AttitudeGains(Strict):
+    """Lee 2010 attitude control of each quadrotor. Moments are J_i * (-kR e_R - kOmega e_Omega),
+    so these gains are in 1/s^2 and 1/s and the same numbers suit any quadrotor inertia."""
+
+    kR: PositiveVec3 = (2500.0, 2500.0, 2500.0)
+    kOmega: PositiveVec3 = (100.0, 100.0, 100.0)
+    yaw_deg: float = 0.0
+
+
+class ControllerConfig(Strict):
+    name: Literal["baseline"] = "baseline"
+    reference: ReferenceModel = ReferenceModel()
+    payload: PayloadGains = PayloadGains()
+    integral: IntegralGains = IntegralGains()
+    allocation: AllocationConfig = AllocationConfig()
+    cable: CableGains = CableGains()
+    attitude: AttitudeGains = AttitudeGains()

@@ -1,0 +1,93 @@
+"""The scenario: everything one run needs, validated from YAML into typed, frozen structs.
+
+docs/scenarios.md documents every field. Sizes that depend on each other (one cable length and one
+attachment point per quadrotor) and rates that must divide are checked in `validate_consistency`,
+so every error names its field path.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+import msgspec
+
+from sandbox.config.controller import ControllerConfig
+from sandbox.config.disturbance import DisturbanceConfig
+from sandbox.config.trajectory import HoverConfig, TrajectoryConfig
+from sandbox.config.types import NonNegativeFloat, PositiveFloat, PositiveVec3, Strict, Vec3
+from sandbox.errors import ConfigError
+
+
+class Rates(Strict):
+    physics_hz: Annotated[int, msgspec.Meta(ge=50, le=20000)] = 1000
+    control_hz: Annotated[int, msgspec.Meta(ge=10, le=20000)] = 500
+
+
+class PayloadConfig(Strict):
+    """The plant's TRUE payload (the controller has its own reference model)."""
+
+    urdf: str = "payload.urdf"
+    mass_kg: PositiveFloat = 1.0
+    inertia_kgm2: PositiveVec3 = (0.125, 0.125, 1.0 / 6.0)
+
+
+class QuadrotorsConfig(Strict):
+    count: Annotated[int, msgspec.Meta(ge=2, le=32)] = 3
+    urdf: str = "quadrotor.urdf"
+
+
+class CablesConfig(Strict):
+    """Cable i joins the quadrotor i to the payload point rho_i (payload body frame).
+
+    `length_m` is one value for all or one per quadrotor. Without `attachment_points_m` the points
+    lie on a regular polygon of radius `attachment_radius_m` at height `attachment_height_m`."""
+
+    length_m: PositiveFloat | list[PositiveFloat] = 1.0
+    attachment_points_m: list[Vec3] | None = None
+    attachment_radius_m: PositiveFloat = 0.5
+    attachment_height_m: float = 0.1
+    rod_mass_kg: Annotated[float, msgspec.Meta(gt=0, le=1)] = 0.01
+
+
+class PlantConfig(Strict):
+    type: Literal["pybullet"] = "pybullet"
+    solver: Literal["dantzig", "pgs"] = "dantzig"
+    solver_iterations: Annotated[int, msgspec.Meta(ge=1, le=1000)] = 50
+    gravity_mps2: NonNegativeFloat = 9.81
+
+
+class DivergenceConfig(Strict):
+    """A run stops as diverged on NaN, on a payload position error beyond the bound, or on a
+    quadrotor tilted past the angle."""
+
+    max_position_error_m: PositiveFloat = 2.0
+    max_tilt_deg: Annotated[float, msgspec.Meta(gt=0, le=180)] = 90.0
+
+
+class Scenario(Strict):
+    name: str = "unnamed"
+    description: str = ""
+    seed: Annotated[int, msgspec.Meta(ge=0)] = 0
+    duration_s: Annotated[float, msgspec.Meta(gt=0, le=3600)] = 10.0
+    rates: Rates = Rates()
+    payload: PayloadConfig = PayloadConfig()
+    quadrotors: QuadrotorsConfig = QuadrotorsConfig()
+    cables: CablesConfig = CablesConfig()
+    plant: PlantConfig = PlantConfig()
+    controller: ControllerConfig = ControllerConfig()
+    trajectory: TrajectoryConfig = HoverConfig()
+    disturbances: DisturbanceConfig = DisturbanceConfig()
+    divergence: DivergenceConfig = DivergenceConfig()
+
+
+def validate_consistency(s: Scenario) -> None:
+    n = s.quadrotors.count
+    if s.rates.physics_hz % s.rates.control_hz != 0:
+        raise ConfigError("rates.physics_hz", f"must be an integer multiple of rates.control_hz "
+                          f"({s.rates.control_hz}); got {s.rates.physics_hz}")
+    if isinstance(s.cables.length_m, list) and len(s.cables.length_m) != n:
+        raise ConfigError("cables.length_m", f"needs one value or {n} values (quadrotors.count); "
+                          f"got {len(s.cables.length_m)}")
+    points = s.cables.attachment_points_m
+    if points is not None and len(points) != n:
+        raise ConfigError("cables.attachment_points_m", f"needs {n} points (quadrotors.count); got {len(points)}")

@@ -1,0 +1,1 @@
+"""Controllers: pure numpy, no PyBullet. They see measured state and their own reference model."""

@@ -1,0 +1,50 @@
+"""Cable level of Lee 2018: from desired cable forces mu_id to each quadrotor's thrust vector u_i.
+
+With q_i the unit vector from quadrotor i to its attachment point and a_i the acceleration of that
+point plus g e3 (Eq. 2), the quadrotor must supply
+    u_i_par  = mu_i + m_i l_i |omega_i|^2 q_i + m_i (q_i q_i^T) a_i        (Eq. 2; ENU sign, notes 1)
+    u_i_perp = m_i l_i [q_i]x (-kq e_qi - kw e_wi) - m_i [q_i]x^2 a_i        (Lee 2018, omega_id = 0)
+with mu_i = (q_i q_i^T) mu_id, e_qi = q_id x q_i, e_wi = omega_i + [q_i]x^2 omega_id and
+q_id = -mu_id / |mu_id| (Sec. IV-A). Because -[q]x^2 = I - q q^T, the sum simplifies to
+    u_i = mu_i + m_i a_i + m_i l_i (|omega_i|^2 q_i + q_i x (-kq e_qi - kw e_wi)).
+
+Two simplifications, both documented choices:
+- omega_id and its derivative are taken as zero: they need the derivative of mu_id, that is the jerk
+  of the first level, which is noisy; the cable loop is fast enough to follow q_id without them.
+- a_i uses the reference payload accelerations (x0d_ddot, and the body-frame reference angular
+  acceleration), not measured ones, which would need differentiated velocities (notes, ambiguity 5).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from sandbox.control import vec3 as v3
+
+
+class CableDirectionControl:
+    def __init__(self, quad_mass, cable_length, rho, kq: float, kw: float, gravity: float):
+        self.m = [float(v) for v in quad_mass]
+        self.ml = [float(m) * float(l) for m, l in zip(quad_mass, cable_length)]  # m_i l_i
+        self.rho = np.asarray(rho, dtype=float).tolist()
+        self.kq, self.kw, self.g = float(kq), float(kw), float(gravity)
+
+    def attachment_acceleration(self, R0, Omega0, a0_ref, Omega_dot_body) -> list:
+        """a_i = x0_ddot + g e3 + R0 [Omega0]x^2 rho_i - R0 [rho_i]x Omega0_dot   (Eq. 2)."""
+        base = (a0_ref[0], a0_ref[1], a0_ref[2] + self.g)
+        out = []
+        for rho in self.rho:
+            body = v3.add(v3.cross(Omega0, v3.cross(Omega0, rho)), v3.cross(Omega_dot_body, rho))
+            out.append(v3.add(base, v3.mat_vec(R0, body)))
+        return out
+
+    def thrust_vector(self, i: int, mu_d, q, omega, a) -> tuple[tuple, tuple]:
+        """u_i and e_qi for cable i."""
+        q_d = v3.scale(-1.0 / max(v3.norm(mu_d), 1e-9), mu_d)  # desired cable direction (Sec. IV-A)
+        mu = v3.scale(v3.dot(q, mu_d), q)  # mu_i = (q q^T) mu_id
+        e_q = v3.cross(q_d, q)
+        e_w = omega  # omega_id = 0
+        angular_cmd = v3.add(v3.scale(-self.kq, e_q), v3.scale(-self.kw, e_w))
+        swing = v3.add(v3.scale(v3.dot(omega, omega), q), v3.cross(q, angular_cmd))
+        u = v3.add(v3.add(mu, v3.scale(self.m[i], a)), v3.scale(self.ml[i], swing))
+        return u, e_q

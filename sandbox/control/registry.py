@@ -1,0 +1,11 @@
+"""Controllers by the name a scenario or `--controller` gives."""
+
+from __future__ import annotations
+
+from sandbox.control.geometric import ControllerModel, GeometricController
+
+CONTROLLERS = {"baseline": GeometricController}
+
+
+def build_controller(cfg, model: ControllerModel, control_dt: float):
+    return CONTROLLERS[cfg.name](cfg, model, control_dt)

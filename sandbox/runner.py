@@ -1,0 +1,230 @@
+"""The fixed-rate loop: the one place where simulated time advances.
+
+Each control step: read the state, hand it and the reference to the controller, check for
+divergence, log, hold the commanded wrench, and advance the plant by physics_hz / control_hz
+physics steps. References and disturbances are pure functions of time, sampled a block of steps
+at a time so that no per-step Python evaluates expressions.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import msgspec
+import numpy as np
+
+from sandbox.build import Assembly
+from sandbox.control.first_level import PayloadReference
+from sandbox.layout import Layout
+from sandbox.log import RunLog, write_log
+from sandbox.metrics import compute_metrics
+
+BLOCK_STEPS = 1000
+REFERENCE_LAYOUT = Layout([("x0_ref", (3,)), ("v0_ref", (3,)), ("a0_ref", (3,)), ("R0_ref", (3, 3)),
+                           ("Omega0_ref", (3,)), ("Omega0_dot_ref", (3,))])  # PayloadReference.from_row order
+
+
+class ExitStatus(str, enum.Enum):
+    RUNNING = "running"
+    COMPLETED = "completed"
+    DIVERGED = "diverged"
+
+
+@dataclass
+class Timings:
+    """Wall time per section of the loop, seconds."""
+
+    physics: float = 0.0
+    readout: float = 0.0
+    controller: float = 0.0
+    logging: float = 0.0
+
+    def as_dict(self) -> dict[str, float]:
+        return {"physics_s": self.physics, "readout_s": self.readout, "controller_s": self.controller,
+                "logging_s": self.logging}
+
+
+@dataclass
+class RunResult:
+    status: ExitStatus
+    reason: str
+    t_end: float
+    steps: int
+    wall_s: float
+    metrics: dict
+    timings: Timings = field(default_factory=Timings)
+
+    @property
+    def realtime_factor(self) -> float:
+        return self.t_end / self.wall_s if self.wall_s > 0 else float("inf")
+
+
+class Runner:
+    def __init__(self, assembly: Assembly, duration_s: float | None = None, log: bool = True):
+        self.a = assembly
+        s = assembly.scenario
+        self.control_dt = 1.0 / s.rates.control_hz
+        self.substeps = s.rates.physics_hz // s.rates.control_hz
+        self.duration = float(duration_s if duration_s is not None else s.duration_s)
+        self.total_steps = int(round(self.duration * s.rates.control_hz))
+        self.k = 0
+        self.status = ExitStatus.RUNNING
+        self.reason = ""
+        n = s.quadrotors.count
+        self.layouts = {
+            "time": Layout([("t", ())]),
+            "state": assembly.plant.layout,
+            "reference": REFERENCE_LAYOUT,
+            "telemetry": assembly.controller.telemetry_layout,
+            "applied": Layout([("thrust", (n,)), ("moment", (n, 3)), ("payload_mass_true", ())]),
+            "disturbance": Layout([("dist_payload_force", (3,)), ("dist_payload_moment", (3,)),
+                                   ("dist_quad_force", (n, 3)), ("dist_quad_moment", (n, 3))]),
+        }
+        self.log = RunLog(self.layouts, self.total_steps + 1) if log else None
+        self._zeros = {"payload_force": [0.0] * 3, "payload_moment": [0.0] * 3,
+                       "quad_force": [0.0] * (3 * n), "quad_moment": [0.0] * (3 * n)}
+        self.timings = Timings()
+        self.wall_s = 0.0
+        self.max_err = s.divergence.max_position_error_m
+        self.n = s.quadrotors.count
+        self.min_tilt_cos = float(np.cos(np.deg2rad(s.divergence.max_tilt_deg)))
+        # The web app scales the scenario's disturbances live; 1.0 everywhere is the scenario itself.
+        self.disturbance_scale = {"payload_force": 1.0, "payload_moment": 1.0, "quad_force": 1.0, "quad_moment": 1.0}
+        self._block_start = -1
+        self.last_state = None
+
+    @property
+    def t(self) -> float:
+        return self.k * self.control_dt
+
+    def _refill(self) -> None:
+        self._block_start = self.k
+        times = (self.k + np.arange(BLOCK_STEPS)) * self.control_dt
+        r = self.a.trajectory.sample(times)
+        self._ref_rows = np.concatenate([r.x, r.v, r.a, r.R.reshape(-1, 9), r.Omega, r.Omega_dot], axis=1)
+        d = self.a.disturbances.sample(times)
+        self._dist_rows = {"payload_force": d.payload_force, "payload_moment": d.payload_moment,
+                           "quad_force": d.quad_force.reshape(BLOCK_STEPS, -1),
+                           "quad_moment": d.quad_moment.reshape(BLOCK_STEPS, -1)}
+
+    def _disturbance(self, i: int) -> dict[str, list | None]:
+        """This step's disturbances as float lists, scaled; None for a channel that is off."""
+        active, scale = self.a.disturbances.active, self.disturbance_scale
+        out = {}
+        for name, rows in self._dist_rows.items():
+            k = scale[name]
+            out[name] = (rows[i] * k).tolist() if getattr(active, name) and k != 0.0 else None
+        return out
+
+    def step(self) -> bool:
+        """One control step; False once the run has ended (completed or diverged)."""
+        if self.status is not ExitStatus.RUNNING:
+            return False
+        if self.k >= self.total_steps:
+            self.status = ExitStatus.COMPLETED
+            return False
+        clock = time.perf_counter
+        t0 = clock()
+        if self._block_start < 0 or self.k - self._block_start >= BLOCK_STEPS:
+            self._refill()
+        i = self.k - self._block_start
+        ref_row = self._ref_rows[i]
+        ref = PayloadReference.from_row(ref_row.tolist())
+        plant = self.a.plant
+        state = plant.read_state()
+        self.last_state = state
+        t1 = clock()
+        out = self.a.controller.update(state, ref)
+        t2 = clock()
+        dist = self._disturbance(i)
+        st_R = state.R.tolist() if dist["quad_force"] is not None else None
+        qf, qm = dist["quad_force"], dist["quad_moment"]
+        plant.hold(out.command, st_R, state.R0.tolist(), dist["payload_force"], dist["payload_moment"],
+                   None if qf is None else [qf[3 * j: 3 * j + 3] for j in range(self.n)],
+                   None if qm is None else [qm[3 * j: 3 * j + 3] for j in range(self.n)])
+        diverged = self._check(state, ref, out)
+        if self.log is not None:
+            self._record(state, ref_row, out, dist)
+        t3 = clock()
+        self.timings.readout += t1 - t0
+        self.timings.controller += t2 - t1
+        self.timings.logging += t3 - t2
+        if diverged:
+            return False
+        plant.step(self.substeps)
+        self.timings.physics += clock() - t3
+        self.k += 1
+        return True
+
+    def _check(self, state, ref, out) -> bool:
+        cmd = out.command
+        # A NaN or Inf anywhere makes the sum non-finite: one test covers every number read and sent.
+        if not math.isfinite(float(state.flat.sum()) + math.fsum(cmd.thrust) + math.fsum(map(sum, cmd.moment))):
+            return self._diverge("non-finite state or command (NaN or Inf)")
+        error = math.dist(state.x0.tolist(), ref.x)
+        if error > self.max_err:
+            return self._diverge(f"payload position error {error:.3f} m exceeds divergence.max_position_error_m "
+                                 f"= {self.max_err} m")
+        tilt_cos = state.R[:, 2, 2]  # b3 . e3
+        if float(tilt_cos.min()) < self.min_tilt_cos:
+            i = int(np.argmin(tilt_cos))
+            return self._diverge(f"quadrotor {i} tilted {np.rad2deg(np.arccos(np.clip(tilt_cos[i], -1, 1))):.1f} deg, "
+                                 f"past divergence.max_tilt_deg")
+        return False
+
+    def _diverge(self, reason: str) -> bool:
+        self.status = ExitStatus.DIVERGED
+        self.reason = f"t = {self.t:.3f} s: {reason}"
+        return True
+
+    def _record(self, state, ref_row, out, dist) -> None:
+        plant = self.a.plant
+        applied = list(plant.thrust)
+        for m in plant.moment:
+            applied += m
+        applied.append(plant.payload_mass)
+        disturbance = []
+        for name in ("payload_force", "payload_moment", "quad_force", "quad_moment"):
+            disturbance += dist[name] if dist[name] is not None else self._zeros[name]
+        self.log.record({"time": [state.t], "state": state.flat, "reference": ref_row, "telemetry": out.telemetry,
+                         "applied": applied, "disturbance": disturbance})
+
+    def run(self, progress=None) -> RunResult:
+        start = time.perf_counter()
+        while self.step():
+            if progress is not None and self.k % 50 == 0:
+                progress(self.k, self.total_steps)
+        self.wall_s += time.perf_counter() - start
+        return self.result()
+
+    def result(self) -> RunResult:
+        metrics = compute_metrics(self.log.channels()) if self.log is not None and self.log.size else {}
+        return RunResult(self.status, self.reason, self.t, self.k, self.wall_s, metrics, self.timings)
+
+    def save(self, out_dir: Path) -> RunResult:
+        """Write log.npz and metrics.json to out_dir (also after a divergence)."""
+        out_dir = Path(out_dir)
+        out_dir.mkdir(parents=True, exist_ok=True)
+        result = self.result()
+        s = self.a.scenario
+        meta = {"scenario": msgspec.to_builtins(s), "controller": s.controller.name, "seed": s.seed,
+                "status": result.status.value, "reason": result.reason, "n_quadrotors": s.quadrotors.count,
+                "control_hz": s.rates.control_hz, "physics_hz": s.rates.physics_hz}
+        if self.log is not None:
+            write_log(out_dir / "log.npz", self.log.channels(), meta)
+        summary = {"status": result.status.value, "reason": result.reason, "t_end": result.t_end,
+                   "controller": s.controller.name, "scenario": s.name, "seed": s.seed, **result.metrics,
+                   "final_estimates": self._final_estimates(), "wall_s": result.wall_s,
+                   "realtime_factor": result.realtime_factor}
+        (out_dir / "metrics.json").write_text(msgspec.json.format(msgspec.json.encode(summary), indent=2).decode() + "\n")
+        return result
+
+    def _final_estimates(self) -> dict:
+        if self.log is None or not self.log.size:
+            return {}
+        return {name: self.log.last(name).tolist() for name in ("m_bar", "J_bar", "delta_x0_bar", "delta_R0_bar")
+                if name in self.log}
