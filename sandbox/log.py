@@ -75,7 +75,8 @@ def write_log(path: Path, channels: dict[str, np.ndarray], meta: dict) -> None:
     with zipfile.ZipFile(path, "w", compression=zipfile.ZIP_DEFLATED) as archive:
         for name, array in entries.items():
             buffer = io.BytesIO()
-            np.lib.format.write_array(buffer, np.ascontiguousarray(array), allow_pickle=False)
+            array = np.asarray(array)  # (ascontiguousarray would turn the 0-d meta string into 1-d)
+            np.lib.format.write_array(buffer, array if array.flags.c_contiguous else array.copy(), allow_pickle=False)
             info = zipfile.ZipInfo(f"{name}.npy", date_time=_FIXED_ZIP_TIME)
             info.compress_type = zipfile.ZIP_DEFLATED
             archive.writestr(info, buffer.getvalue())
@@ -84,5 +85,5 @@ def write_log(path: Path, channels: dict[str, np.ndarray], meta: dict) -> None:
 def read_log(path: Path) -> tuple[dict[str, np.ndarray], dict]:
     with np.load(Path(path), allow_pickle=False) as data:
         channels = {k: data[k] for k in data.files if k != "meta"}
-        meta = json.loads(str(data["meta"])) if "meta" in data.files else {}
+        meta = json.loads(data["meta"].item()) if "meta" in data.files else {}
     return channels, meta

@@ -1,0 +1,121 @@
+"""The `sandbox` command: a thin front door to the runner.
+
+Exit codes: 0 completed, 1 diverged, 2 bad input (one line on stderr, no traceback).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from sandbox.errors import ConfigError
+
+EXIT_OK, EXIT_DIVERGED, EXIT_BAD_INPUT = 0, 1, 2
+
+
+def _progress_bar(total: int, label: str):
+    """A tqdm bar on a terminal; nothing when stderr is a pipe or a file (CI, batch runs)."""
+    from tqdm import tqdm
+
+    bar = tqdm(total=total, desc=label, unit="step", disable=None, leave=False, dynamic_ncols=True)
+
+    def update(k: int, _total: int) -> None:
+        bar.update(k - bar.n)
+
+    return bar, update
+
+
+def cmd_run(args) -> int:
+    from sandbox.api import make_runner
+    from sandbox.report.plots import write_run_plots
+
+    overrides = dict(_parse_set(item) for item in args.set or [])
+    runner = make_runner(args.scenario, args.controller, args.duration, args.seed, overrides)
+    s = runner.a.scenario
+    out = Path(args.out) if args.out else Path("runs") / f"{s.name}-{s.controller.name}"
+    bar, update = _progress_bar(runner.total_steps, f"{s.name} [{s.controller.name}]")
+    try:
+        runner.run(progress=update)
+    finally:
+        bar.close()
+        runner.a.plant.close()
+    result = runner.save(out)
+    if args.plot:
+        write_run_plots(out)
+    m = result.metrics
+    print(f"{result.status.value}: t_end {result.t_end:.3f} s, pos_rms {m.get('pos_rms_m', float('nan')):.4f} m, "
+          f"att_rms {m.get('att_rms_deg', float('nan')):.3f} deg, tension_min {m.get('tension_min_N', float('nan')):.2f} N, "
+          f"realtime x{result.realtime_factor:.1f} -> {out}")
+    if result.reason:
+        print(f"reason: {result.reason}")
+    return EXIT_OK if result.status.value == "completed" else EXIT_DIVERGED
+
+
+def cmd_plot(args) -> int:
+    from sandbox.report.plots import write_run_plots
+
+    run_dir = Path(args.run_dir)
+    if not (run_dir / "log.npz").is_file():
+        raise ConfigError("run_dir", f"no log.npz in {run_dir}; give the folder a `sandbox run` wrote")
+    for path in write_run_plots(run_dir):
+        print(path)
+    return EXIT_OK
+
+
+def cmd_bench(args) -> int:
+    from sandbox.bench import run_benchmark
+
+    figures = run_benchmark(duration=args.duration)
+    if args.json:
+        Path(args.json).write_text(json.dumps(figures, indent=2) + "\n")
+    return EXIT_OK
+
+
+def _parse_set(item: str) -> tuple[str, object]:
+    import yaml
+
+    if "=" not in item:
+        raise ConfigError("--set", f"expected FIELD.PATH=VALUE, got '{item}'")
+    key, value = item.split("=", 1)
+    return key.strip(), yaml.safe_load(value)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="sandbox", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True)
+    run = sub.add_parser("run", help="run a scenario headless (PyBullet DIRECT) and write log.npz + metrics.json")
+    run.add_argument("scenario")
+    run.add_argument("--controller", help="controller name (default: the scenario's)")
+    run.add_argument("--duration", type=float, help="simulated seconds (default: the scenario's)")
+    run.add_argument("--out", help="output folder (default: runs/<scenario>-<controller>)")
+    run.add_argument("--seed", type=int, help="seed (default: the scenario's)")
+    run.add_argument("--set", action="append", metavar="FIELD=VALUE",
+                     help="override a scenario field by dotted path, e.g. --set payload.mass_kg=5")
+    run.add_argument("--plot", action="store_true", help="also write the PNG figures")
+    run.set_defaults(func=cmd_run)
+    plot = sub.add_parser("plot", help="write PNG figures of a finished run")
+    plot.add_argument("run_dir")
+    plot.set_defaults(func=cmd_plot)
+    bench = sub.add_parser("bench", help="closed-loop vs bare-physics speed, with a time split")
+    bench.add_argument("--json", help="also write the figures to this JSON file")
+    bench.add_argument("--duration", type=float, default=10.0, help="simulated seconds per measurement")
+    bench.set_defaults(func=cmd_bench)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except ConfigError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

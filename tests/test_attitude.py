@@ -1,0 +1,48 @@
+"""Lee 2010 attitude control of one quadrotor, integrated exactly on SO(3) here in numpy."""
+
+import numpy as np
+
+from sandbox.control.attitude import AttitudeControl
+from sandbox.conventions import expm_so3, rotation_angle, rot_x
+from sandbox.plant.urdf_params import read_quadrotor, resolve_urdf
+
+
+def simulate_attitude(R_start, duration=1.0, control_dt=0.002, substeps=20):
+    """Rigid-body rotation J Omega_dot = M - Omega x J Omega, R_dot = R [Omega]x, with the moment
+    held between control steps (as the plant does). Returns times, rotations, Psi values."""
+    quad = read_quadrotor(resolve_urdf("quadrotor.urdf"))
+    J = quad.inertia_diag
+    ctrl = AttitudeControl(J[None, :], [2500.0] * 3, [100.0] * 3, yaw_rad=0.0)
+    u = (0.0, 0.0, quad.mass * 9.81)  # hover thrust vector: desired b3 = e3
+    R_c = np.array(ctrl.desired_rotation(u))
+    R, Om = R_start.copy(), np.zeros(3)
+    h = control_dt / substeps
+    psi, rots = [], []
+    for _ in range(int(duration / control_dt)):
+        _, moment, _ = ctrl.control(0, u, R.tolist(), Om.tolist())
+        M = np.array(moment)
+        psi.append(0.5 * np.trace(np.eye(3) - R_c.T @ R))
+        rots.append(R.copy())
+        for _ in range(substeps):  # semi-implicit Euler with the exact exponential map
+            Om = Om + h * (M - np.cross(Om, J * Om)) / J
+            R = R @ expm_so3(h * Om)
+    return np.array(psi), np.array(rots), R_c
+
+
+def test_recovers_from_60_degree_tilt():
+    psi, rots, R_c = simulate_attitude(rot_x(np.deg2rad(60.0)))
+    final_error = np.rad2deg(rotation_angle(R_c, rots[-1]))
+    # About 50 rad/s critically damped: after 1 s (50 time constants) the error is round-off.
+    assert final_error < 0.01
+    # Reaches within 1 degree in well under half a second.
+    within = np.argmax(np.rad2deg(rotation_angle(R_c, rots)) < 1.0) * 0.002
+    assert 0.0 < within < 0.3
+
+
+def test_error_function_decreases():
+    psi, _, _ = simulate_attitude(expm_so3(np.deg2rad(60.0) * np.array([0.6, 0.8, 0.0])))
+    # Psi = tr(I - R_c^T R) / 2 starts at 1 - cos(60 deg) = 0.5 and never increases (critically damped,
+    # starting at rest); allow round-off only.
+    np.testing.assert_allclose(psi[0], 0.5, rtol=1e-9)
+    assert np.all(np.diff(psi) <= 1e-12)
+    assert psi[-1] < 1e-8
