@@ -65,8 +65,14 @@ def cmd_plot(args) -> int:
 
 
 def cmd_bench(args) -> int:
-    from sandbox.bench import run_benchmark
+    from sandbox.bench import run_benchmark, solver_comparison
 
+    if args.solvers:
+        print("constraint solvers, circle scenario, 5 s closed loop, 1 kHz physics:")
+        rows = solver_comparison()
+        if args.json:
+            Path(args.json).write_text(json.dumps(rows, indent=2) + "\n")
+        return EXIT_OK
     figures = run_benchmark(duration=args.duration)
     if args.json:
         Path(args.json).write_text(json.dumps(figures, indent=2) + "\n")
@@ -101,6 +107,7 @@ def build_parser() -> argparse.ArgumentParser:
     bench = sub.add_parser("bench", help="closed-loop vs bare-physics speed, with a time split")
     bench.add_argument("--json", help="also write the figures to this JSON file")
     bench.add_argument("--duration", type=float, default=10.0, help="simulated seconds per measurement")
+    bench.add_argument("--solvers", action="store_true", help="compare the constraint solvers (stretch, cost)")
     bench.set_defaults(func=cmd_bench)
     return parser
 

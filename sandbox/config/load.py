@@ -85,7 +85,7 @@ def _explain(message: str, data: Any, root: type) -> ConfigError:
 
     unknown = re.match(r"Object contains unknown field `(.+)`", text)
     if unknown:
-        names = _field_names(typ) or _common_field_names(typ)
+        names = _field_names(typ, with_tag=True) or _common_field_names(typ)
         allowed = f"; allowed: {', '.join(names)}" if names else ""
         return ConfigError(_dotted([*path, unknown.group(1)]), f"unknown field{allowed}")
     missing = re.match(r"Object missing required field `(.+)`", text)
@@ -192,8 +192,13 @@ def _pick_member(typ: Any, value: Any) -> Any:
     return fitting[0] if len(fitting) == 1 else typ
 
 
-def _field_names(typ: Any) -> list[str]:
-    return list(typ.__struct_fields__) if _is_struct(typ) else []
+def _field_names(typ: Any, with_tag: bool = False) -> list[str]:
+    """A struct's YAML keys; with_tag adds the `type` tag key of a tagged union member."""
+    if not _is_struct(typ):
+        return []
+    config = typ.__struct_config__
+    tag = [config.tag_field] if with_tag and config.tag is not None else []
+    return tag + list(typ.__struct_fields__)
 
 
 def _common_field_names(typ: Any) -> list[str]:
@@ -201,7 +206,8 @@ def _common_field_names(typ: Any) -> list[str]:
     structs = [m for m in _union_members(typ) if _is_struct(m)]
     if not structs:
         return []
-    return [f for f in structs[0].__struct_fields__ if all(f in m.__struct_fields__ for m in structs)]
+    first = _field_names(structs[0], with_tag=True)
+    return [f for f in first if all(f in _field_names(m, with_tag=True) for m in structs)]
 
 
 def _tag_field(typ: Any) -> str | None:

@@ -10,6 +10,7 @@ from __future__ import annotations
 from typing import Annotated, Literal
 
 import msgspec
+import numpy as np
 
 from sandbox.config.controller import ControllerConfig
 from sandbox.config.disturbance import DisturbanceConfig
@@ -32,7 +33,8 @@ class PayloadConfig(Strict):
 
 
 class QuadrotorsConfig(Strict):
-    count: Annotated[int, msgspec.Meta(ge=2, le=32)] = 3
+    # At least 3: the cables of 2 quadrotors meet the payload on one line and cannot hold its attitude.
+    count: Annotated[int, msgspec.Meta(ge=3, le=32)] = 3
     urdf: str = "quadrotor.urdf"
 
 
@@ -91,3 +93,14 @@ def validate_consistency(s: Scenario) -> None:
     points = s.cables.attachment_points_m
     if points is not None and len(points) != n:
         raise ConfigError("cables.attachment_points_m", f"needs {n} points (quadrotors.count); got {len(points)}")
+    if points is not None and not np.isfinite(points).all():
+        raise ConfigError("cables.attachment_points_m", "every coordinate must be a finite number")
+    if points is not None and not _spans_plane(points):
+        raise ConfigError("cables.attachment_points_m", "the points lie on one line, so the cables cannot hold "
+                          "the payload's attitude; place them off a common line")
+
+
+def _spans_plane(points: list) -> bool:
+    """True unless every point lies on one line (the allocation matrix of Eq. 3 then has rank < 6)."""
+    d = np.asarray(points[1:], dtype=float) - np.asarray(points[0], dtype=float)
+    return bool(np.linalg.matrix_rank(d) >= 2)
