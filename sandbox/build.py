@@ -17,6 +17,7 @@ from sandbox.control.geometric import ControllerModel
 from sandbox.control.registry import build_controller
 from sandbox.conventions import E3, cross
 from sandbox.disturbances import build_disturbances
+from sandbox.plant.payload_only import PayloadOnlyPlant
 from sandbox.plant.pybullet_plant import InitialState, PlantSpec, PyBulletPlant
 from sandbox.plant.urdf_params import QuadrotorParams, read_quadrotor, resolve_urdf
 from sandbox.references import build_trajectory
@@ -72,11 +73,12 @@ class Assembly:
 
 def build_plant(s: Scenario, quad: QuadrotorParams, rho, lengths, x0, R0) -> PyBulletPlant:
     spec = PlantSpec(
-        payload_urdf=str(resolve_urdf(s.payload.urdf)), payload_mass=s.payload.mass_kg,
-        payload_inertia=np.array(s.payload.inertia_kgm2), quad_urdf=str(resolve_urdf(s.quadrotors.urdf)), quad=quad,
+        payload_urdf=str(resolve_urdf(s.payload.urdf, "payload.urdf")), payload_mass=s.payload.mass_kg,
+        payload_inertia=np.array(s.payload.inertia_kgm2), quad_urdf=str(resolve_urdf(s.quadrotors.urdf, "quadrotors.urdf")), quad=quad,
         rho=rho, cable_length=lengths, rod_mass=s.cables.rod_mass_kg, physics_hz=s.rates.physics_hz,
         solver=s.plant.solver, solver_iterations=s.plant.solver_iterations, gravity=s.plant.gravity_mps2)
-    return PyBulletPlant(spec, equilibrium(s, quad, rho, x0, R0))
+    plant_class = PayloadOnlyPlant if s.plant.type == "payload_only" else PyBulletPlant
+    return plant_class(spec, equilibrium(s, quad, rho, x0, R0))
 
 
 def controller_model(s: Scenario, quad: QuadrotorParams, rho, lengths) -> ControllerModel:
@@ -86,7 +88,7 @@ def controller_model(s: Scenario, quad: QuadrotorParams, rho, lengths) -> Contro
 
 
 def assemble(s: Scenario) -> Assembly:
-    quad = read_quadrotor(resolve_urdf(s.quadrotors.urdf))
+    quad = read_quadrotor(resolve_urdf(s.quadrotors.urdf, "quadrotors.urdf"))
     rho = attachment_points(s)
     lengths = cable_lengths(s)
     trajectory = build_trajectory(s.trajectory)

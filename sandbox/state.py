@@ -34,10 +34,30 @@ def state_layout(n: int) -> Layout:
 
 
 @dataclass
+class StateLists:
+    """The state as Python floats: vectors are 3-sequences, rotations are 3 row sequences; per
+    quadrotor quantities are lists over i."""
+
+    x0: tuple
+    v0: tuple
+    R0: tuple
+    Omega0: tuple
+    x: list
+    v: list
+    R: list
+    Omega: list
+    q: list
+    omega: list
+
+
 class SystemState:
-    t: float
-    flat: np.ndarray  # the whole row; one isfinite() or one log assignment covers everything
-    layout: Layout
+    """Numpy views of the flat state row (by `state_layout` name), plus the same numbers as floats."""
+
+    def __init__(self, t: float, flat: np.ndarray, layout: Layout, lists: StateLists):
+        self.t = t
+        self.flat = flat  # the whole row; one isfinite() or one log assignment covers everything
+        self.layout = layout
+        self._lists = lists
 
     def __getattr__(self, name: str) -> np.ndarray:
         layout = self.__dict__["layout"]
@@ -49,30 +69,8 @@ class SystemState:
     def n(self) -> int:
         return self.layout.slices["tension"][1][0]
 
-    def lists(self) -> "StateLists":
-        return StateLists(self.flat.tolist(), self.n)
-
-
-class StateLists:
-    """The state as Python floats: vectors are 3-lists, rotations are 3 row lists."""
-
-    def __init__(self, row: list[float], n: int):
-        self.x0, self.v0 = row[0:3], row[3:6]
-        self.R0 = (row[6:9], row[9:12], row[12:15])
-        self.Omega0 = row[15:18]
-        o = 18
-        self.x = [row[o + 3 * i: o + 3 * i + 3] for i in range(n)]
-        o += 3 * n
-        self.v = [row[o + 3 * i: o + 3 * i + 3] for i in range(n)]
-        o += 3 * n
-        self.R = [(row[o + 9 * i: o + 9 * i + 3], row[o + 9 * i + 3: o + 9 * i + 6], row[o + 9 * i + 6: o + 9 * i + 9])
-                  for i in range(n)]
-        o += 9 * n
-        self.Omega = [row[o + 3 * i: o + 3 * i + 3] for i in range(n)]
-        o += 3 * n
-        self.q = [row[o + 3 * i: o + 3 * i + 3] for i in range(n)]
-        o += 3 * n
-        self.omega = [row[o + 3 * i: o + 3 * i + 3] for i in range(n)]
+    def lists(self) -> StateLists:
+        return self._lists
 
 
 @dataclass

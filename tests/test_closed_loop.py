@@ -62,3 +62,13 @@ def test_unstable_scenario_diverges_with_a_reason_and_keeps_its_log(tmp_path):
     channels, meta = read_log(tmp_path / "log.npz")
     assert meta["status"] == "diverged"
     assert len(channels["t"]) == result.steps + 1  # every step up to and including the diverged one
+
+
+def test_two_quadrotors_hold_a_hover():
+    """n = 2 is allowed: the least-squares allocation still holds position; the rotation about the
+    line through the two attachment points is left to the payload's pendulum stability."""
+    result, runner = simulate(SCENARIOS / "hover.yaml", duration=5.0, overrides={"quadrotors.count": 2})
+    ch = runner.log.channels()
+    assert result.status.value == "completed"
+    assert position_error_m(ch).max() < 0.01
+    assert ch["tension"].min() > 0.0

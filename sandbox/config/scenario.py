@@ -33,8 +33,9 @@ class PayloadConfig(Strict):
 
 
 class QuadrotorsConfig(Strict):
-    # At least 3: the cables of 2 quadrotors meet the payload on one line and cannot hold its attitude.
-    count: Annotated[int, msgspec.Meta(ge=3, le=32)] = 3
+    # With 2, the cables meet the payload on one line: the allocation (least squares) cannot make a
+    # moment about that line, so rotation about it is left to the payload's pendulum stability.
+    count: Annotated[int, msgspec.Meta(ge=2, le=32)] = 3
     urdf: str = "quadrotor.urdf"
 
 
@@ -52,7 +53,10 @@ class CablesConfig(Strict):
 
 
 class PlantConfig(Strict):
-    type: Literal["pybullet"] = "pybullet"
+    """`pybullet`: quadrotors, rod cables and payload. `payload_only`: the payload alone, driven
+    directly by F_d and M_d (it isolates the first level; sandbox/plant/payload_only.py)."""
+
+    type: Literal["pybullet", "payload_only"] = "pybullet"
     solver: Literal["dantzig", "pgs"] = "dantzig"
     solver_iterations: Annotated[int, msgspec.Meta(ge=1, le=1000)] = 50
     gravity_mps2: NonNegativeFloat = 9.81
@@ -95,7 +99,7 @@ def validate_consistency(s: Scenario) -> None:
         raise ConfigError("cables.attachment_points_m", f"needs {n} points (quadrotors.count); got {len(points)}")
     if points is not None and not np.isfinite(points).all():
         raise ConfigError("cables.attachment_points_m", "every coordinate must be a finite number")
-    if points is not None and not _spans_plane(points):
+    if points is not None and n >= 3 and not _spans_plane(points):
         raise ConfigError("cables.attachment_points_m", "the points lie on one line, so the cables cannot hold "
                           "the payload's attitude; place them off a common line")
 

@@ -27,8 +27,9 @@ class TensionAllocator:
         self.rho = np.asarray(rho, dtype=float)
         self.n = self.rho.shape[0]
         p = allocation_matrix(self.rho)
-        if np.linalg.matrix_rank(p) < 6:
-            raise ValueError("attachment points do not span a full wrench (need 3 or more, not collinear)")
+        # Rank 5 for two cables (or collinear points): the pseudoinverse then gives the least-squares
+        # wrench, and the moment about the line through the attachment points is not produced.
+        self.full_rank = bool(np.linalg.matrix_rank(p) == 6)
         self.p_pinv = np.linalg.pinv(p)  # (3n, 6), Eq. 3's dagger
         self.null_projector = np.eye(3 * self.n) - self.p_pinv @ p
         # Outward horizontal (body x-y) unit directions of the attachment points; the internal force
@@ -37,6 +38,11 @@ class TensionAllocator:
         norm = np.linalg.norm(radial, axis=1, keepdims=True)
         self.radial = np.divide(radial, norm, out=np.zeros_like(radial), where=norm > 1e-9)
         self.tan_angle = float(np.tan(cable_angle_rad))
+        # The internal force for vertical shares z_i is N (tan * z_i * radial_i), linear in z: one matrix.
+        embed = np.zeros((3 * self.n, self.n))
+        for i in range(self.n):
+            embed[3 * i: 3 * i + 3, i] = self.radial[i]
+        self.internal_gain = self.tan_angle * self.null_projector @ embed  # (3n, n)
 
     def allocate(self, R0, F_d, M_d) -> list[tuple[float, float, float]]:
         """mu_id in the world frame, one 3-tuple per cable. R0 is given as 3 row lists."""
@@ -45,8 +51,6 @@ class TensionAllocator:
         if self.tan_angle != 0.0:
             # Internal force proportional to each cable's vertical share, so the hover cable angle is
             # the configured one for any payload mass; projected so that it adds no net wrench.
-            vertical = np.maximum(mu_body[2::3], 0.0)
-            wanted = (self.tan_angle * vertical)[:, None] * self.radial
-            mu_body = mu_body + self.null_projector @ wanted.ravel()
+            mu_body = mu_body + self.internal_gain @ np.maximum(mu_body[2::3], 0.0)
         flat = mu_body.tolist()
         return [v3.mat_vec(R0, flat[3 * i: 3 * i + 3]) for i in range(self.n)]

@@ -36,7 +36,9 @@ def cross(a, b):
 
 def mat_vec(m, v):
     """m v"""
-    return (dot(m[0], v), dot(m[1], v), dot(m[2], v))
+    (m00, m01, m02), (m10, m11, m12), (m20, m21, m22) = m
+    v0, v1, v2 = v
+    return (m00 * v0 + m01 * v1 + m02 * v2, m10 * v0 + m11 * v1 + m12 * v2, m20 * v0 + m21 * v1 + m22 * v2)
 
 
 def mat_t_vec(m, v):

@@ -24,7 +24,7 @@ with quiet_native_stdout():  # importing pybullet prints its build time from C
 from sandbox.conventions import E3, quat_xyzw_from_matrix
 from sandbox.plant.urdf_params import QuadrotorParams
 from sandbox.control import vec3 as v3
-from sandbox.state import QuadCommand, SystemState, state_layout
+from sandbox.state import QuadCommand, StateLists, SystemState, state_layout
 
 SOLVERS = {"dantzig": pb.CONSTRAINT_SOLVER_LCP_DANTZIG, "pgs": pb.CONSTRAINT_SOLVER_LCP_PGS}
 ORIGIN = (0.0, 0.0, 0.0)
@@ -162,13 +162,13 @@ class PyBulletPlant:
 
     # ----------------------------------------------------------------- actuation
     def hold(self, command: QuadCommand, R, R0, payload_force=None, payload_moment=None, quad_force=None,
-             quad_moment=None) -> None:
+             quad_moment=None, wrench=None, cable_forces=None) -> None:
         """Set the wrench held until the next call. Thrust and moment are clipped to the actuator limits.
 
         R (n rotations) and R0 are row lists. Everything is applied in each body's own frame at its
         centre of mass, so the wrench does not depend on where the body moves within the control
         step; world-frame disturbance forces are rotated into the body with the attitude at the start
-        of the step (zero-order hold)."""
+        of the step (zero-order hold). `wrench` and `cable_forces` are for plants without quadrotors."""
         quad = self.spec.quad
         f_lo, f_hi = quad.thrust_min, quad.thrust_max
         m_hi = self._moment_max
@@ -229,7 +229,7 @@ class PyBulletPlant:
             row += (*rots[i][0], *rots[i][1], *rots[i][2])
         for i in range(1, n + 1):
             row += Omegas[i]
-        qs, omegas, tensions, stretches = [], [], [], []
+        qs, omegas, tensions, stretches, q_list, omega_list = [], [], [], [], [], []
         for i in range(n):
             rho_w = v3.mat_vec(R0, self._rho[i])
             d = v3.sub(v3.add(x0, rho_w), poses[i + 1])
@@ -237,8 +237,11 @@ class PyBulletPlant:
             q = v3.scale(1.0 / dist, d)
             rel_vel = v3.sub(v3.add(v0, v3.cross(w0, rho_w)), twists[i + 1][0])
             q_dot = v3.scale(1.0 / dist, v3.sub(rel_vel, v3.scale(v3.dot(q, rel_vel), q)))
+            omega = v3.cross(q, q_dot)
             qs += q
-            omegas += v3.cross(q, q_dot)
+            omegas += omega
+            q_list.append(q)
+            omega_list.append(omega)
             # getConstraintState gives the constraint force in world coordinates with the sign of the
             # force on the rod at C_i; a taut cable pulls the rod toward the payload, along +q_i, so
             # tension = F . q_i (checked against a static hang); a rod in compression reads negative.
@@ -248,7 +251,9 @@ class PyBulletPlant:
         row += omegas
         row += tensions
         row += stretches
-        return SystemState(t=self.t, flat=np.array(row), layout=self.layout)
+        lists = StateLists(x0=x0, v0=v0, R0=R0, Omega0=Omegas[0], x=poses[1:], v=[tw[0] for tw in twists[1:]],
+                           R=rots[1:], Omega=Omegas[1:], q=q_list, omega=omega_list)
+        return SystemState(t=self.t, flat=np.array(row), layout=self.layout, lists=lists)
 
     def close(self) -> None:
         if self.client is not None and pb.isConnected(self.client):

@@ -31,12 +31,13 @@ class QuadrotorParams(RigidBodyParams):
     moment_max: np.ndarray  # (3,) N m, box limits on the body moment
 
 
-def resolve_urdf(name: str) -> Path:
+def resolve_urdf(name: str, field: str = "urdf") -> Path:
+    """A name relative to urdf/ or an absolute path; `field` names the scenario field in errors."""
     path = Path(name)
     if not path.is_absolute():
         path = URDF_DIR / path
     if not path.is_file():
-        raise ConfigError("urdf", f"file not found: {path}")
+        raise ConfigError(field, f"file not found: {path} (relative names are looked up in {URDF_DIR})")
     return path
 
 

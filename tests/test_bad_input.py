@@ -1,0 +1,207 @@
+"""Bad scenarios through the real CLI: exit code 2, one line on stderr naming the field, no traceback.
+
+Each case writes a YAML file into tmp_path and runs `python -m sandbox.cli run FILE --duration 0.1
+--out DIR` in a subprocess from the repository root, exactly as a user would.
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import textwrap
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import pytest
+
+from sandbox.config.load import load_scenario
+from sandbox.disturbances import build_disturbances
+
+REPO = Path(__file__).resolve().parents[1]
+SCENARIOS = sorted((REPO / "scenarios").glob("*.yaml"))
+
+TRAJECTORY_TYPES = ["hover", "min_jerk", "circle", "lissajous"]
+TERM_TYPES = ["constant", "sine", "noise", "expression"]
+EXPRESSION_NAMES = ["t", "pi", "e", "sin", "cos", "exp", "sqrt", "clip"]  # a sample of the whitelist
+TOP_LEVEL = ["name", "duration_s", "rates", "payload", "quadrotors", "cables", "plant", "controller",
+             "trajectory", "disturbances", "divergence"]
+CIRCLE = "trajectory: {type: circle, center_m: [0, 0, 1], radius_m: 1, period_s: 10"
+
+
+@dataclass(frozen=True)
+class Case:
+    id: str
+    yaml: str
+    field: str  # the line must start with "error: <field>: "
+    contains: tuple[str, ...] = ()  # e.g. the allowed names or values
+    args: tuple[str, ...] = field(default=())  # extra CLI arguments (they come last, so they win)
+
+
+CASES = [
+    # --- unknown keys: the message lists the allowed field names
+    Case("unknown-key-top-level", "colour: red\n", "colour", ("unknown field", "allowed:", *TOP_LEVEL)),
+    Case("unknown-key-nested", "cables: {lenght_m: 1.0}\n", "cables.lenght_m",
+         ("unknown field", "allowed:", "length_m", "attachment_points_m", "attachment_radius_m", "rod_mass_kg")),
+    Case("unknown-key-two-levels-deep", "controller: {payload: {kx: [1, 1, 1]}}\n", "controller.payload.kx",
+         ("allowed:", "kp", "kd", "kR", "kOmega", "Q")),
+    Case("unknown-key-in-trajectory", CIRCLE + ", radius: 2}\n", "trajectory.radius",
+         ("allowed:", "type", "center_m", "radius_m", "period_s", "ramp_s", "attitude")),
+    Case("unknown-key-in-disturbance-term",
+         "disturbances: {payload_force: [[{type: sine, amplitude: 1, freq: 2}], 0, 0]}\n",
+         "disturbances.payload_force[0][0].freq", ("allowed:", "amplitude", "frequency_hz", "phase_rad", "window")),
+    Case("unknown-key-via-set", "{}\n", "payload.mass", ("allowed:", "mass_kg", "inertia_kgm2"),
+         ("--set", "payload.mass=3")),
+    # --- wrong types
+    Case("wrong-type-string-for-float", "payload: {mass_kg: heavy}\n", "payload.mass_kg",
+         ("expected float, got str",)),
+    Case("wrong-type-scalar-for-section", "rates: 1000\n", "rates", ("expected object, got int",)),
+    Case("wrong-type-float-for-int-rate", "rates: {physics_hz: 1000.5}\n", "rates.physics_hz",
+         ("expected int, got float",)),
+    Case("wrong-type-mapping-for-disturbance-axis", "disturbances: {payload_force: [{a: 1}, 0, 0]}\n",
+         "disturbances.payload_force[0]", ("expected float | str | array, got object",)),
+    Case("top-level-not-a-mapping", "- 1\n- 2\n", "scenario", ("must be a mapping",)),
+    # --- numbers out of range
+    Case("negative-mass", "payload: {mass_kg: -1.0}\n", "payload.mass_kg", ("> 0", "got -1.0")),
+    Case("nan-mass", "payload: {mass_kg: .nan}\n", "payload.mass_kg", ("> 0", "got nan")),
+    Case("zero-duration-on-command-line", "{}\n", "duration_s", ("> 0", "got 0.0"), ("--duration", "0")),
+    Case("zero-min-jerk-duration",
+         "trajectory: {type: min_jerk, start_m: [0, 0, 1], goal_m: [1, 0, 1], duration_s: 0}\n",
+         "trajectory.duration_s", ("> 0", "got 0")),
+    Case("negative-circle-radius", CIRCLE.replace("radius_m: 1", "radius_m: -0.5") + "}\n", "trajectory.radius_m",
+         ("> 0", "got -0.5")),
+    Case("one-quadrotor", "quadrotors: {count: 1}\n", "quadrotors.count", (">= 2", "got 1")),
+    Case("tilt-bound-above-180", "divergence: {max_tilt_deg: 200}\n", "divergence.max_tilt_deg",
+         ("<= 180", "got 200")),
+    Case("cable-angle-80-deg", "controller: {allocation: {cable_angle_deg: 80}}\n",
+         "controller.allocation.cable_angle_deg", ("< 80", "got 80")),
+    # --- values restricted to a set: the message lists them
+    Case("controller-name-foo", "controller: {name: foo}\n", "controller.name", ("'foo'", "allowed:", "'baseline'")),
+    Case("controller-name-foo-on-command-line", "{}\n", "controller.name", ("allowed:", "'baseline'"),
+         ("--controller", "foo")),
+    Case("plant-solver-bar", "plant: {solver: bar}\n", "plant.solver", ("'bar'", "allowed:", "'dantzig'", "'pgs'")),
+    Case("unknown-trajectory-type", "trajectory: {type: spiral, radius_m: 1}\n", "trajectory.type",
+         ("unknown type 'spiral'", "allowed:", *TRAJECTORY_TYPES)),
+    Case("missing-trajectory-type", "trajectory: {position_m: [0, 0, 1]}\n", "trajectory.type",
+         ("required field is missing", "allowed:", *TRAJECTORY_TYPES)),
+    Case("unknown-disturbance-term-type", "disturbances: {payload_force: [[{type: pulse, value: 1}], 0, 0]}\n",
+         "disturbances.payload_force[0][0].type", ("unknown type 'pulse'", "allowed:", *TERM_TYPES)),
+    Case("missing-required-trajectory-field", "trajectory: {type: circle, center_m: [0, 0, 1], period_s: 10}\n",
+         "trajectory.radius_m", ("required field is missing",)),
+    # --- sizes that depend on each other
+    Case("three-attachment-points-for-four-quadrotors",
+         "quadrotors: {count: 4}\ncables: {attachment_points_m: [[0.5, 0, 0.1], [0, 0.5, 0.1], [-0.5, 0, 0.1]]}\n",
+         "cables.attachment_points_m", ("needs 4 points", "got 3")),
+    Case("collinear-attachment-points",
+         "cables: {attachment_points_m: [[-0.5, 0, 0.1], [0, 0, 0.1], [0.5, 0, 0.1]]}\n",
+         "cables.attachment_points_m", ("one line",)),
+    Case("cable-length-list-wrong-size", "quadrotors: {count: 3}\ncables: {length_m: [1.0, 1.2]}\n",
+         "cables.length_m", ("one value or 3 values", "got 2")),
+    Case("negative-cable-length-in-list", "cables: {length_m: [1.0, -1.0, 1.0]}\n", "cables.length_m[1]",
+         ("> 0", "got -1.0")),
+    Case("physics-rate-not-multiple-of-control-rate", "rates: {physics_hz: 1000, control_hz: 300}\n",
+         "rates.physics_hz", ("integer multiple of rates.control_hz", "300", "got 1000")),
+    Case("control-rate-via-set-not-dividing", "{}\n", "rates.physics_hz", ("integer multiple",),
+         ("--set", "rates.control_hz=300")),
+    # --- vectors of the wrong length
+    Case("inertia-vector-of-two", "payload: {inertia_kgm2: [0.1, 0.1]}\n", "payload.inertia_kgm2",
+         ("length 3, got 2",)),
+    Case("hover-position-of-four", "trajectory: {type: hover, position_m: [0, 0, 1, 0]}\n", "trajectory.position_m",
+         ("length 3, got 4",)),
+    Case("disturbance-vector-of-two", "disturbances: {payload_force: [0, 0]}\n", "disturbances.payload_force",
+         ("length 3, got 2",)),
+    Case("attachment-point-of-two", "cables: {attachment_points_m: [[0.5, 0], [0, 0.5, 0.1], [-0.5, 0, 0.1]]}\n",
+         "cables.attachment_points_m[0]", ("length 3, got 2",)),
+    Case("gain-Q-of-two-blocks", "controller: {payload: {Q: [[1, 1], [1, 1]]}}\n", "controller.payload.Q",
+         ("length 3, got 2",)),
+    Case("disturbance-window-of-one", "disturbances: {payload_force: [[{type: constant, value: 1, window: [5]}], 0, 0]}\n",
+         "disturbances.payload_force[0][0].window", ("length 2, got 1",)),
+    # --- checks inside the structs (__post_init__)
+    Case("zero-attitude-axis", "trajectory: {type: hover, attitude: {axis: [0, 0, 0]}}\n", "trajectory.attitude.axis",
+         ("non-zero",)),
+    Case("window-end-before-start",
+         "disturbances: {payload_force: [[{type: constant, value: 1, window: [5, 1]}], 0, 0]}\n",
+         "disturbances.payload_force[0][0].window", ("start_s must be less than end_s",)),
+    Case("nan-constant-term", "disturbances: {payload_force: [[{type: constant, value: .nan}], 0, 0]}\n",
+         "disturbances.payload_force[0][0].value", ("must be finite",)),
+    # --- expressions: parsed by a whitelist grammar, never evaluated as Python
+    Case("expression-import", "disturbances:\n  payload_force: [\"__import__('os').system('echo hi')\", 0, 0]\n",
+         "disturbances.payload_force[0]", ("unexpected character '_'", *EXPRESSION_NAMES)),
+    Case("expression-attribute", "disturbances: {payload_force: [0, t.__class__, 0]}\n",
+         "disturbances.payload_force[1]", ("attribute access",)),
+    Case("expression-unknown-name", "disturbances: {payload_force: [0, 0, os]}\n", "disturbances.payload_force[2]",
+         ("unknown name 'os'", "allowed:", *EXPRESSION_NAMES)),
+    Case("expression-term-unknown-name",
+         "disturbances: {quadrotor_moment: [0, 0, [{type: expression, expr: 'os.system(1)'}]]}\n",
+         "disturbances.quadrotor_moment[2][0].expr", ("unknown name 'os'",)),
+    Case("expression-constant-division-by-zero", "disturbances: {payload_moment: ['1/0', 0, 0]}\n",
+         "disturbances.payload_moment[0]", ("not finite",)),
+    Case("expression-not-finite-at-t0", "disturbances: {quadrotor_force: ['log(t)', 0, 0]}\n",
+         "disturbances.quadrotor_force[0]", ("not finite at t = 0",)),
+    # --- the command line
+    Case("set-without-equals", "{}\n", "--set", ("FIELD.PATH=VALUE",), ("--set", "payload.mass_kg")),
+]
+
+
+def run_cli(scenario: Path | str, out: Path, *extra: str) -> subprocess.CompletedProcess:
+    command = [sys.executable, "-m", "sandbox.cli", "run", str(scenario), "--duration", "0.1", "--out", str(out),
+               *extra]
+    return subprocess.run(command, cwd=REPO, capture_output=True, text=True, timeout=120)
+
+
+def single_error_line(result: subprocess.CompletedProcess) -> str:
+    assert "Traceback" not in result.stderr, result.stderr
+    assert result.returncode == 2, (result.returncode, result.stdout, result.stderr)
+    lines = result.stderr.splitlines()
+    assert len(lines) == 1, result.stderr
+    assert lines[0].startswith("error: "), lines[0]
+    return lines[0]
+
+
+def write(tmp_path: Path, text: str, name: str = "bad.yaml") -> Path:
+    path = tmp_path / name
+    path.write_text(textwrap.dedent(text))
+    return path
+
+
+@pytest.mark.parametrize("case", CASES, ids=[c.id for c in CASES])
+def test_bad_scenario_gives_one_line_naming_the_field(case: Case, tmp_path: Path):
+    result = run_cli(write(tmp_path, case.yaml), tmp_path / "out", *case.args)
+    line = single_error_line(result)
+    assert line.startswith(f"error: {case.field}: "), line
+    for text in case.contains:
+        assert text in line, f"{text!r} missing from: {line}"
+    assert not (tmp_path / "out").exists(), "a refused scenario must not write a run"
+    assert "hi" not in result.stdout.split()  # nothing echoed by an injected command
+
+
+def test_yaml_syntax_error(tmp_path: Path):
+    path = write(tmp_path, "payload: {mass_kg: 1.0\ncables: [1, 2\n")
+    line = single_error_line(run_cli(path, tmp_path / "out"))
+    assert line.startswith(f"error: {path}: not valid YAML (line "), line
+
+
+def test_yaml_python_tag_is_refused_without_side_effects(tmp_path: Path):
+    marker = tmp_path / "hacked.txt"
+    path = write(tmp_path, f'name: !!python/object/apply:os.system ["echo hacked > {marker}"]\n')
+    result = run_cli(path, tmp_path / "out")
+    line = single_error_line(result)
+    assert line.startswith(f"error: {path}: not valid YAML"), line
+    assert "python/object/apply:os.system" in line, line
+    assert not marker.exists(), "safe_load must not construct Python objects"
+    assert "hacked" not in result.stdout
+
+
+def test_missing_scenario_file(tmp_path: Path):
+    missing = tmp_path / "no_such_scenario.yaml"
+    line = single_error_line(run_cli(missing, tmp_path / "out"))
+    assert line == f"error: scenario: file not found: {missing}", line
+
+
+def test_shipped_scenarios_exist():
+    assert {p.stem for p in SCENARIOS} >= {"hover", "circle", "figure8", "four_quads_uneven"}
+
+
+@pytest.mark.parametrize("path", SCENARIOS, ids=[p.stem for p in SCENARIOS])
+def test_shipped_scenario_validates(path: Path):
+    s = load_scenario(path)
+    build_disturbances(s.disturbances, s.quadrotors.count, s.seed)  # expressions compile too
