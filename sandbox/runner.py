@@ -145,7 +145,8 @@ class Runner:
         qf, qm = dist["quad_force"], dist["quad_moment"]
         plant.hold(out.command, st_R, state.R0.tolist(), dist["payload_force"], dist["payload_moment"],
                    None if qf is None else [qf[3 * j: 3 * j + 3] for j in range(self.n)],
-                   None if qm is None else [qm[3 * j: 3 * j + 3] for j in range(self.n)])
+                   None if qm is None else [qm[3 * j: 3 * j + 3] for j in range(self.n)],
+                   wrench=out.wrench, cable_forces=out.cable_forces)
         diverged = self._check(state, ref, out)
         if self.log is not None:
             self._record(state, ref_row, out, dist)
@@ -195,9 +196,12 @@ class Runner:
 
     def run(self, progress=None) -> RunResult:
         start = time.perf_counter()
-        while self.step():
-            if progress is not None and self.k % 50 == 0:
-                progress(self.k, self.total_steps)
+        # A diverging run overflows before the divergence check sees the NaN one step later; that check
+        # is the report, so numpy's warnings would only repeat it on the terminal.
+        with np.errstate(all="ignore"):
+            while self.step():
+                if progress is not None and self.k % 50 == 0:
+                    progress(self.k, self.total_steps)
         self.wall_s += time.perf_counter() - start
         return self.result()
 

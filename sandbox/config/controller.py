@@ -10,7 +10,7 @@ import msgspec
 
 from sandbox.config.types import NonNegativeFloat, PositiveFloat, PositiveVec3, Strict
 
-CONTROLLER_NAMES = ("baseline",)
+CONTROLLER_NAMES = ("baseline", "adaptive_neuro")
 
 
 class ReferenceModel(Strict):
@@ -66,11 +66,48 @@ class AttitudeGains(Strict):
     yaw_deg: float = 0.0
 
 
+class NetworkConfig(Strict):
+    """RBF networks of the adaptive-neuro controller (Eqs. 5-7, 12-13). Centres and widths are not
+    given in the paper: the default is centres k (1, 1) about 0 and widths spread over [1, 2]."""
+
+    translational: bool = True  # the three networks phi_bar_x
+    rotational: bool = True  # the three networks phi_bar_R
+    neurons: Annotated[int, msgspec.Meta(ge=1, le=100)] = 5
+    centers: list[tuple[float, float]] | None = None
+    widths: list[PositiveFloat] | None = None
+    gamma_x: tuple[NonNegativeFloat, NonNegativeFloat, NonNegativeFloat] = (5000.0, 5000.0, 1000.0)
+    gamma_R: tuple[NonNegativeFloat, NonNegativeFloat, NonNegativeFloat] = (1500.0, 1500.0, 100.0)
+
+    def __post_init__(self):
+        for name, values in (("centers", self.centers), ("widths", self.widths)):
+            if values is not None and len(values) != self.neurons:
+                raise ValueError(f"{name} needs {self.neurons} entries (networks.neurons); got {len(values)}")
+
+
+class AdaptationConfig(Strict):
+    """Adaptive laws of m0_bar and J0_bar (Eqs. 10-11). `bound: soft` is the paper's third branch (a
+    decay at rate s m^2/eta above the maximum); `hard` also clips the estimate to [minimum, maximum]
+    (shared notes, ambiguity 4)."""
+
+    enabled: bool = True
+    eta_m: PositiveFloat = 0.01
+    eta_J: PositiveFloat = 0.01
+    s_m: NonNegativeFloat = 0.01
+    s_J: NonNegativeFloat = 0.01
+    m_max: PositiveFloat = 6.0
+    J_max: PositiveVec3 = (0.75, 0.75, 1.0)
+    bound: Literal["soft", "hard"] = "soft"
+    m_min: PositiveFloat = 0.1
+    J_min: PositiveVec3 = (0.01, 0.01, 0.01)
+
+
 class ControllerConfig(Strict):
-    name: Literal["baseline"] = "baseline"
+    name: Literal["baseline", "adaptive_neuro"] = "baseline"
     reference: ReferenceModel = ReferenceModel()
     payload: PayloadGains = PayloadGains()
     integral: IntegralGains = IntegralGains()
     allocation: AllocationConfig = AllocationConfig()
     cable: CableGains = CableGains()
     attitude: AttitudeGains = AttitudeGains()
+    networks: NetworkConfig = NetworkConfig()  # adaptive_neuro only
+    adaptation: AdaptationConfig = AdaptationConfig()  # adaptive_neuro only

@@ -47,6 +47,8 @@ def telemetry_layout(n: int) -> Layout:
 @dataclass
 class ControlOutput:
     command: QuadCommand
+    wrench: tuple  # (F_d world, M_d payload body): what a payload-only plant applies
+    cable_forces: list  # mu_id, world
     telemetry: list[float]  # one row in telemetry_layout order
 
 
@@ -99,4 +101,4 @@ class GeometricController:
         row += ig.delta_R0
         for d in ig.delta_xi:
             row += d
-        return ControlOutput(QuadCommand(thrust=thrusts, moment=moments), row)
+        return ControlOutput(QuadCommand(thrust=thrusts, moment=moments), (fl.F_d, fl.M_d), mu_d, row)

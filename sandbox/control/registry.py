@@ -2,9 +2,10 @@
 
 from __future__ import annotations
 
+from sandbox.control.adaptive_neuro import AdaptiveNeuroController
 from sandbox.control.geometric import ControllerModel, GeometricController
 
-CONTROLLERS = {"baseline": GeometricController}
+CONTROLLERS = {"baseline": GeometricController, "adaptive_neuro": AdaptiveNeuroController}
 
 
 def build_controller(cfg, model: ControllerModel, control_dt: float):

@@ -1,0 +1,103 @@
+"""Unit tests of the adaptive-neuro parts: Eqs. 6-7 (RBF), 10-11 (adaptive laws), 12-13 (weight
+laws), P_j (Lyapunov equation), and the projection in the integral compensation Eq. 17."""
+
+import math
+
+import numpy as np
+import pytest
+
+from sandbox.config.controller import ControllerConfig
+from sandbox.control.adaptive_neuro import AdaptiveNeuroFirstLevel, mass_rate
+from sandbox.control.first_level import GeometricFirstLevel, PayloadReference
+from sandbox.control.lyapunov import solve_lyapunov, translational_lambda
+from sandbox.control.rbf import RBFNetwork, default_centers, default_widths
+from sandbox.state import StateLists
+
+RHO = [(0.5, 0.0, 0.1), (-0.25, 0.433, 0.1), (-0.25, -0.433, 0.1)]
+
+
+def test_rbf_matches_hand_computed_values():
+    net = RBFNetwork([(0.0, 0.0), (1.0, -1.0)], [1.0, 2.0])
+    h = net.hidden(0.5, 0.5)
+    # |x - c1|^2 = 0.5, b1 = 1: exp(-0.25); |x - c2|^2 = 0.25 + 2.25 = 2.5, b2 = 2: exp(-2.5 / 8)
+    assert h == pytest.approx([math.exp(-0.25), math.exp(-0.3125)], rel=1e-15)
+    assert RBFNetwork.output([2.0, -1.0], h) == pytest.approx(2 * math.exp(-0.25) - math.exp(-0.3125))
+    assert default_centers(5) == [(-2, -2), (-1, -1), (0, 0), (1, 1), (2, 2)]
+    assert default_widths(5) == [1.0, 1.25, 1.5, 1.75, 2.0]
+
+
+def test_lyapunov_solution_satisfies_the_equation_for_the_papers_gains():
+    for kp, kd, q in ((20.0, 10.0, 0.05), (1000.0, 200.0, 1.0)):
+        lam = translational_lambda(kp, kd)
+        Q = np.diag([q, q])
+        P = solve_lyapunov(lam, Q)
+        np.testing.assert_allclose(lam.T @ P + P @ lam, -Q, atol=1e-12 * max(1.0, abs(P).max()))
+        assert np.all(np.linalg.eigvalsh(P) > 0) and np.allclose(P, P.T)
+
+
+class TestAdaptiveLawBranches:
+    eta, s, m_max = 0.01, 0.01, 6.0
+
+    def rate(self, m, signal, U):
+        return mass_rate(m, signal, U, self.eta, self.s, self.m_max)
+
+    def test_branch_1_positive_drive_lowers_the_estimate(self):
+        # drive E^T P B U = 0.5 * 2 = 1 > 0: m_dot = -m^2 / eta * 1
+        assert self.rate(2.0, 0.5, 2.0) == pytest.approx(-4.0 / 0.01)
+        assert self.rate(7.0, 0.5, 2.0) == pytest.approx(-49.0 / 0.01)  # applies above the maximum too
+
+    def test_branch_2_negative_drive_below_the_maximum_raises_it(self):
+        assert self.rate(2.0, -0.5, 2.0) == pytest.approx(4.0 / 0.01)
+
+    def test_branch_3_at_the_maximum_decays_at_the_scaled_rate(self):
+        for m in (6.0, 6.5):
+            assert self.rate(m, -0.5, 2.0) == pytest.approx(-0.01 * m * m / 0.01)
+
+    def test_hard_bound_clips_and_soft_bound_does_not(self):
+        import msgspec
+
+        no_nets = {"translational": False, "rotational": False}  # isolate the adaptive law
+        cfg_soft = msgspec.convert({"name": "adaptive_neuro", "networks": no_nets}, ControllerConfig)
+        cfg_hard = msgspec.convert({"name": "adaptive_neuro", "networks": no_nets, "adaptation": {"bound": "hard"}},
+                                   ControllerConfig)
+        for cfg, expect_clipped in ((cfg_soft, False), (cfg_hard, True)):
+            fl = AdaptiveNeuroFirstLevel(cfg, np.array(RHO), 9.81)
+            fl.m_bar = [5.99, 5.99, 5.99]
+            # Negative drive below the maximum: branch 2 pushes m up by (m^2/eta) |drive| dt = 35.9 in one step.
+            fl.adapt([-1.0] * 3, [0.0] * 3, [1.0] * 3, [0.0] * 3, 0.01)
+            if expect_clipped:
+                assert fl.m_bar == [6.0, 6.0, 6.0]
+            else:
+                assert all(m > 6.0 for m in fl.m_bar)
+
+
+def _state(e_x=(0.0, 0.0, 0.0), e_v=(0.0, 0.0, 0.0), Omega0=(0.0, 0.0, 0.0), q=None):
+    R = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
+    q = q or [(0.0, 0.0, -1.0)] * 3
+    return StateLists(x0=e_x, v0=e_v, R0=R, Omega0=Omega0, x=[], v=[], R=[], Omega=[], q=q, omega=[])
+
+
+REF = PayloadReference(x=[0.0] * 3, v=[0.0] * 3, a=[0.0] * 3, R=((1.0, 0, 0), (0, 1.0, 0), (0, 0, 1.0)),
+                       Omega=[0.0] * 3, Omega_dot=[0.0] * 3)
+
+
+def test_weight_laws_move_the_output_against_the_error():
+    fl = AdaptiveNeuroFirstLevel(ControllerConfig(name="adaptive_neuro"), np.array(RHO), 9.81)
+    # Payload 0.2 m too high and rolling positively: the learned phi must grow positive so that
+    # U_x = m (... - phi) and U_R = J (... - phi) push back (Eqs. 12-13 with gamma > 0).
+    for _ in range(50):
+        fl.compute(_state(e_x=(0.0, 0.0, 0.2), Omega0=(0.3, 0.0, 0.0)), REF, 0.002)
+    assert fl.phi_x_values()[2] > 0.0 and fl.phi_R_values()[0] > 0.0
+    assert fl.phi_x_values()[0] == 0.0 and fl.phi_R_values()[1] == 0.0  # no error, no learning on those axes
+
+
+def test_integral_compensation_of_the_quadrotors_is_along_the_cables():
+    """Eq. 17: Delta_bar_xi_dot = h_xi (q q^T){...} lies along q_i, whatever the error."""
+    fl = GeometricFirstLevel(ControllerConfig(), np.array(RHO), 9.81)
+    q = [tuple(v / np.linalg.norm(v)) for v in np.array([[0.3, 0.1, -1.0], [-0.2, 0.4, -1.0], [0.0, -0.5, -1.0]])]
+    for _ in range(20):
+        fl.compute(_state(e_x=(0.1, -0.2, 0.05), e_v=(0.3, 0.0, -0.1), Omega0=(0.2, -0.1, 0.4), q=q), REF, 0.002)
+    for delta, qi in zip(fl.integral.delta_xi, q):
+        delta = np.array(delta)
+        assert np.linalg.norm(delta) > 1e-6  # it did integrate
+        np.testing.assert_allclose(np.cross(delta, qi), 0.0, atol=1e-12 * np.linalg.norm(delta) + 1e-15)
