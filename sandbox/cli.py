@@ -79,6 +79,22 @@ def cmd_bench(args) -> int:
     return EXIT_OK
 
 
+def cmd_compare(args) -> int:
+    from sandbox.report.compare import run_comparison
+
+    overrides = dict(_parse_set(item) for item in args.set or [])
+    if args.plant:
+        overrides["plant.type"] = args.plant
+    controllers = [c.strip() for c in args.controllers.split(",") if c.strip()]
+    out = Path(args.out)
+    summaries = run_comparison(args.scenario, controllers, out, overrides, progress_factory=_progress_bar)
+    for name, m in summaries.items():
+        print(f"{name:15s} {m['status']:9s} pos_rms {m.get('pos_rms_m') or float('nan'):.4f} m  "
+              f"att_rms {m.get('att_rms_deg') or float('nan'):.3f} deg  tension_min {m.get('tension_min_N') or float('nan'):.2f} N")
+    print(f"report: {out / 'report.md'}")
+    return EXIT_OK
+
+
 def _parse_set(item: str) -> tuple[str, object]:
     import yaml
 
@@ -101,6 +117,13 @@ def build_parser() -> argparse.ArgumentParser:
                      help="override a scenario field by dotted path, e.g. --set payload.mass_kg=5")
     run.add_argument("--plot", action="store_true", help="also write the PNG figures")
     run.set_defaults(func=cmd_run)
+    compare = sub.add_parser("compare", help="run several controllers on one scenario; report.md and paper-style figures")
+    compare.add_argument("scenario")
+    compare.add_argument("--controllers", default="baseline,adaptive_neuro", help="comma-separated names")
+    compare.add_argument("--out", required=True, help="output folder; one subfolder per controller")
+    compare.add_argument("--plant", choices=["pybullet", "payload_only"], help="override plant.type")
+    compare.add_argument("--set", action="append", metavar="FIELD=VALUE", help="override a scenario field")
+    compare.set_defaults(func=cmd_compare)
     plot = sub.add_parser("plot", help="write PNG figures of a finished run")
     plot.add_argument("run_dir")
     plot.set_defaults(func=cmd_plot)

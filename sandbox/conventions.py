@@ -88,6 +88,14 @@ def rotation_from_rpy(roll: float, pitch: float, yaw: float) -> np.ndarray:
     return rot_z(yaw) @ rot_y(pitch) @ rot_x(roll)
 
 
+def rpy_from_matrix(r: np.ndarray) -> np.ndarray:
+    """(roll, pitch, yaw) of R = Rz(yaw) Ry(pitch) Rx(roll), for stacked rotations (..., 3, 3)."""
+    roll = np.arctan2(r[..., 2, 1], r[..., 2, 2])
+    pitch = -np.arcsin(np.clip(r[..., 2, 0], -1.0, 1.0))
+    yaw = np.arctan2(r[..., 1, 0], r[..., 0, 0])
+    return np.stack([roll, pitch, yaw], axis=-1)
+
+
 def rotation_angle(r_a: np.ndarray, r_b: np.ndarray) -> np.ndarray:
     """Angle (rad) of the relative rotation r_a^T r_b, stable near 0 and pi."""
     rel = np.swapaxes(r_a, -1, -2) @ r_b

@@ -26,11 +26,11 @@ def _stat(values: np.ndarray, how) -> float | None:
     return float(how(values)) if values.size else None
 
 
-def compute_metrics(channels: dict[str, np.ndarray]) -> dict[str, float | None]:
+def compute_metrics(channels: dict[str, np.ndarray]) -> dict:
     pos = position_error_m(channels)
     att = attitude_error_deg(channels)
     rms = lambda v: np.sqrt(np.mean(v**2))  # noqa: E731
-    return {
+    metrics = {
         "pos_rms_m": _stat(pos, rms),
         "pos_max_m": _stat(pos, np.max),
         "att_rms_deg": _stat(att, rms),
@@ -40,3 +40,8 @@ def compute_metrics(channels: dict[str, np.ndarray]) -> dict[str, float | None]:
         "thrust_max_N": _stat(channels["thrust"], np.max),
         "cable_stretch_max_mm": _stat(np.abs(channels["stretch"]) * 1e3, np.max),
     }
+    if "m_bar" in channels and len(channels["m_bar"]):
+        # The paper's Fig. 3 bound: m_bar <= 6 kg and J_bar <= diag(0.75, 0.75, 1) throughout.
+        metrics["m_bar_max_kg"] = _stat(channels["m_bar"], np.max)
+        metrics["J_bar_max_kgm2"] = [_stat(channels["J_bar"][:, j], np.max) for j in range(3)]
+    return metrics

@@ -1,6 +1,8 @@
 """Controller section of a scenario. Defaults are the paper's Section V values where it gives them;
 the cable-level and quadrotor-level gains, which the paper does not give, are the ones the shared
-feasibility study found stable (cable kq 100, kw 20; attitude 2500 J and 100 J, about 50 rad/s)."""
+feasibility study found stable (cable kq 100; attitude 2500 J and 100 J, about 50 rad/s), except the
+cable damping kw: 20 there left the group A scenario marginal under small disturbances (it diverged
+at 5.5 s when the quadrotor moments saturated); kw = 30 (damping ratio 1.5) does not saturate."""
 
 from __future__ import annotations
 
@@ -54,7 +56,7 @@ class CableGains(Strict):
     """Cable direction control u_i_perp of Lee 2018 (Sec. IV-C)."""
 
     kq: PositiveFloat = 100.0
-    kw: PositiveFloat = 20.0
+    kw: PositiveFloat = 30.0
 
 
 class AttitudeGains(Strict):
