@@ -46,3 +46,28 @@ def test_error_function_decreases():
     np.testing.assert_allclose(psi[0], 0.5, rtol=1e-9)
     assert np.all(np.diff(psi) <= 1e-12)
     assert psi[-1] < 1e-8
+
+
+def test_rate_feedforward_cuts_the_lag_behind_a_turning_command():
+    """A thrust direction coning at 2 rad/s: with Omega_c from the first difference of R_c the
+    steady tracking error falls well below the error without it (a type-1 lag of ~w/kR * kOmega)."""
+    quad = read_quadrotor(resolve_urdf("quadrotor.urdf"))
+    J = quad.inertia_diag
+    errors = {}
+    for ff in (False, True):
+        ctrl = AttitudeControl(J[None, :], [2500.0] * 3, [100.0] * 3, 0.0, rate_feedforward=ff, dt=0.002)
+        R, Om = np.eye(3), np.zeros(3)
+        worst = 0.0
+        for k in range(1500):
+            t = k * 0.002
+            tilt, phase = np.deg2rad(20.0), 2.0 * t
+            u = 10.0 * np.array([np.sin(tilt) * np.cos(phase), np.sin(tilt) * np.sin(phase), np.cos(tilt)])
+            _, moment, e_R = ctrl.control(0, tuple(u), R.tolist(), Om.tolist())
+            if t > 1.0:  # after the transient
+                worst = max(worst, float(np.linalg.norm(e_R)))
+            M = np.array(moment)
+            for _ in range(10):
+                Om = Om + 0.0002 * (M - np.cross(Om, J * Om)) / J
+                R = R @ expm_so3(0.0002 * Om)
+        errors[ff] = worst
+    assert errors[True] < 0.3 * errors[False]

@@ -66,6 +66,8 @@ class AttitudeGains(Strict):
     kR: PositiveVec3 = (2500.0, 2500.0, 2500.0)
     kOmega: PositiveVec3 = (100.0, 100.0, 100.0)
     yaw_deg: float = 0.0
+    # Lee 2010 tracks Omega_c; on: from a first difference of R_c at the control rate.
+    rate_feedforward: bool = False
 
 
 class NetworkConfig(Strict):

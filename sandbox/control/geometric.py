@@ -67,7 +67,7 @@ class GeometricController:
         self.cable = CableDirectionControl(model.quad_mass, model.cable_length, model.rho, cfg.cable.kq,
                                            cfg.cable.kw, model.gravity)
         self.attitude = AttitudeControl(model.quad_inertia, cfg.attitude.kR, cfg.attitude.kOmega,
-                                        np.deg2rad(cfg.attitude.yaw_deg))
+                                        np.deg2rad(cfg.attitude.yaw_deg), cfg.attitude.rate_feedforward, self.dt)
 
     def update(self, state: SystemState, ref: PayloadReference) -> ControlOutput:
         st = state.lists()

@@ -89,8 +89,10 @@ def write_report(out: Path, summaries: dict[str, dict]) -> Path:
 
 
 def _figure(rows: int, title: str) -> tuple[Figure, list]:
-    fig = Figure(figsize=(9.0, 1.9 * rows + 0.8), dpi=DPI)
+    height = 1.9 * rows + 0.8
+    fig = Figure(figsize=(9.0, height), dpi=DPI)
     FigureCanvasAgg(fig)
+    fig.subplots_adjust(top=1 - 0.45 / height, bottom=0.5 / height, left=0.09, right=0.98)
     axes = fig.subplots(rows, 1, sharex=True, squeeze=False)[:, 0].tolist()
     fig.suptitle(title, fontsize=10)
     axes[-1].set_xlabel("t (s)")
