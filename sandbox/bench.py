@@ -2,7 +2,9 @@
 
 Both figures come from the same world (the default 3-quadrotor circle scenario, 1 kHz physics,
 500 Hz control, logging on), so their ratio is meaningful on any machine: bare physics steps the
-plant with a held wrench applied before every physics step and runs no controller.
+plant with a held wrench applied before every physics step and runs no controller. The two are
+timed in alternating chunks of control steps within one pass, so a load that comes and goes on a
+shared machine slows both alike and the ratio stays put; docs/performance.md reads the figures.
 """
 
 from __future__ import annotations
@@ -10,47 +12,94 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
+import numpy as np
+
 from sandbox.api import make_runner
 
 DEFAULT_SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "circle.yaml"
 RATES = {"rates.physics_hz": 1000, "rates.control_hz": 500}
 
 
-def closed_loop(duration: float) -> dict:
-    runner = make_runner(DEFAULT_SCENARIO, duration=duration, overrides=RATES)
-    result = runner.run()
-    runner.a.plant.close()
-    split = result.timings.as_dict()
-    per_step = {k.replace("_s", "_us_per_control_step"): v / result.steps * 1e6 for k, v in split.items()}
-    return {"closed_loop_rtf": result.realtime_factor, "status": result.status.value,
-            "split_fraction": {k.replace("_s", ""): v / result.wall_s for k, v in split.items()}, **per_step}
+SECTIONS = ("physics", "readout", "controller", "logging")
+SECTION_NOTES = {"physics": "plant.step: wrench re-applied + stepSimulation, per physics step",
+                 "readout": "block refill (references, disturbances), reference row, plant.read_state",
+                 "controller": "controller.update",
+                 "logging": "disturbance row, plant.hold, divergence check, log row"}
 
 
-def bare_physics(duration: float) -> float:
-    runner = make_runner(DEFAULT_SCENARIO, duration=duration, overrides=RATES)
-    plant = runner.a.plant
-    steps = runner.total_steps
-    start = time.perf_counter()
-    for _ in range(steps):  # the rest-state wrench stays held and is re-applied before every step
-        plant.step(runner.substeps)
-    wall = time.perf_counter() - start
+CHUNK_STEPS = 250  # control steps of one, then of the other, in turn
+
+
+def measure(duration: float, chunk: int = CHUNK_STEPS) -> dict:
+    """One pass: the closed loop and bare physics of the same world, `duration` simulated seconds
+    each, timed in alternating chunks of `chunk` control steps."""
+    loop_runner = make_runner(DEFAULT_SCENARIO, duration=duration, overrides=RATES)
+    bare_runner = make_runner(DEFAULT_SCENARIO, duration=duration, overrides=RATES)
+    plant, substeps = bare_runner.a.plant, bare_runner.substeps
+    clock = time.perf_counter
+    loop_wall = bare_wall = 0.0
+    bare_steps = 0
+    running = True
+    with np.errstate(all="ignore"):  # as in Runner.run
+        while running:
+            start = clock()
+            for _ in range(chunk):
+                if not loop_runner.step():
+                    running = False
+                    break
+            loop_wall += clock() - start
+            todo = min(chunk, bare_runner.total_steps - bare_steps)
+            start = clock()
+            for _ in range(todo):  # the rest-state wrench stays held and is re-applied before every step
+                plant.step(substeps)
+            bare_wall += clock() - start
+            bare_steps += todo
+    loop_runner.a.plant.close()
     plant.close()
-    return duration / wall
+    steps = loop_runner.k
+    split = loop_runner.timings.as_dict()
+    per_step = {k.replace("_s", "_us_per_control_step"): v / steps * 1e6 for k, v in split.items()}
+    loop_rtf = steps * loop_runner.control_dt / loop_wall
+    bare_rtf = bare_steps * bare_runner.control_dt / bare_wall
+    return {"closed_loop_rtf": loop_rtf, "physics_rtf": bare_rtf, "ratio": loop_rtf / bare_rtf,
+            "status": loop_runner.status.value, "total_us_per_control_step": loop_wall / steps * 1e6,
+            "split_fraction": {k.replace("_s", ""): v / loop_wall for k, v in split.items()}, **per_step,
+            "bare_physics_us_per_control_step": bare_wall / bare_steps * 1e6,
+            "bare_physics_us_per_physics_step": bare_wall / (bare_steps * substeps) * 1e6}
 
 
-def run_benchmark(duration: float = 10.0, echo=print) -> dict:
-    physics = bare_physics(duration)
-    loop = closed_loop(duration)
-    figures = {"closed_loop_rtf": loop["closed_loop_rtf"], "physics_rtf": physics,
-               "ratio": loop["closed_loop_rtf"] / physics, "duration_s": duration, **{
-                   k: v for k, v in loop.items() if k != "closed_loop_rtf"}}
-    echo(f"scenario {DEFAULT_SCENARIO.name}: 3 quadrotors, 1000 Hz physics, 500 Hz control, logging on, "
-         f"{duration:g} s simulated")
-    echo(f"  closed loop   {figures['closed_loop_rtf']:6.2f} x real time")
-    echo(f"  bare physics  {physics:6.2f} x real time")
-    echo(f"  ratio         {figures['ratio']:6.2f}")
-    echo("  time per control step (us):  " + ", ".join(
-        f"{k.split('_us')[0]} {v:.1f}" for k, v in loop.items() if k.endswith("_us_per_control_step")))
+def run_benchmark(duration: float = 10.0, echo=print, repeats: int = 3) -> dict:
+    """`repeats` passes of `measure` in this process. The machine may be shared, so a slower pass
+    measures its load: the real-time factors are the fastest of the passes, the ratio is theirs, and
+    the split is that of the fastest closed-loop pass."""
+    control_hz, physics_hz = RATES["rates.control_hz"], RATES["rates.physics_hz"]
+    substeps = physics_hz // control_hz
+    passes = [measure(duration) for _ in range(max(int(repeats), 1))]
+    best = max(passes, key=lambda run: run["closed_loop_rtf"])
+    bare = max(passes, key=lambda run: run["physics_rtf"])
+    figures = {**best, "physics_rtf": bare["physics_rtf"], "ratio": best["closed_loop_rtf"] / bare["physics_rtf"],
+               "bare_physics_us_per_control_step": bare["bare_physics_us_per_control_step"],
+               "bare_physics_us_per_physics_step": bare["bare_physics_us_per_physics_step"],
+               "duration_s": duration, "repeats": len(passes),
+               "passes": [{k: run[k] for k in ("closed_loop_rtf", "physics_rtf", "ratio")} for run in passes]}
+    best = figures
+    total, bare_us = best["total_us_per_control_step"], best["bare_physics_us_per_control_step"]
+    us = {name: best[f"{name}_us_per_control_step"] for name in SECTIONS}
+    echo(f"scenario {DEFAULT_SCENARIO.name}: 3 quadrotors, {physics_hz} Hz physics, {control_hz} Hz control, "
+         f"logging on, {duration:g} s simulated; fastest of {len(passes)} passes")
+    echo(f"  closed loop   {best['closed_loop_rtf']:6.2f} x real time   ({total:6.1f} us per control step)")
+    echo(f"  bare physics  {best['physics_rtf']:6.2f} x real time   ({bare_us:6.1f} us per control step = {substeps} x "
+         f"{bare_us / substeps:.1f} us per physics step)")
+    echo(f"  ratio         {best['ratio']:6.2f}   (each pass: " + ", ".join(
+        f"{run['closed_loop_rtf']:.2f} / {run['physics_rtf']:.2f} = {run['ratio']:.2f}" for run in passes) + ")")
+    echo("  time per control step (us):  " + ", ".join(f"{name} {us[name]:.1f}" for name in SECTIONS))
+    echo("  closed loop per control step:")
+    for name in SECTIONS:
+        echo(f"    {name:10s} {us[name]:6.1f} us  {us[name] / total:4.0%}   {SECTION_NOTES[name]}")
+    other = total - sum(us.values())
+    echo(f"    {'other':10s} {other:6.1f} us  {other / total:4.0%}   step() bookkeeping outside the four sections")
+    echo(f"    (physics in the loop: {us['physics'] / bare_us:.2f} x bare physics per control step; the scenario's "
+         f"payload disturbance adds a wrench, and the controller's work evicts the caches)")
     return figures
 
 

@@ -1,9 +1,10 @@
 """Named views into one flat row of floats.
 
 The plant's read-out, the controller's telemetry and the references are each one flat row per
-control step. A row is built with a single numpy call and logged with a single assignment, since
-on small arrays the count of numpy calls, not their size, is the cost. `Layout` gives every part of
-the row its name and shape, for the controller, the log and the metrics alike.
+control step, built as a Python list and logged with one `struct` pack per step for all groups
+together (sandbox.log), since on small arrays the count of numpy calls, not their size, is the
+cost. `Layout` gives every part of the row its name and shape, for the controller, the log and the
+metrics alike.
 """
 
 from __future__ import annotations

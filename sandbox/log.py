@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import io
 import json
+import struct
 import zipfile
 from pathlib import Path
 
@@ -18,45 +19,104 @@ from sandbox.layout import Layout
 
 LOG_FORMAT_VERSION = 1
 _FIXED_ZIP_TIME = (1980, 1, 1, 0, 0, 0)
+CHUNK_STEPS = 500  # steps packed as bytes before they are copied into the numpy table at once
 
 
 class RunLog:
-    """One growable (K, size) array per group of channels; each control step adds one row to each.
+    """One (K, size) table per group of channels; each control step adds one row to each.
 
     A group is a `Layout` (the plant's state, the controller's telemetry, ...); `channels()` splits
-    the groups into named channels of shape (K, *shape)."""
+    the groups into named channels of shape (K, *shape).
 
-    def __init__(self, layouts: dict[str, Layout], capacity: int):
+    The groups are column ranges of one (capacity, width) float64 table. `append_values` is the
+    runner's per-step path: it packs the step's Python floats into bytes with one `struct` call
+    (converting a float that way costs about a fifth of what numpy's list conversion costs), and
+    every `CHUNK_STEPS` steps the packed steps are copied into the table with one numpy call.
+    Everything that reads the log (`channels`, `channel`, `last`, `rows`, `size`) sees the packed
+    steps too. `record` is the general path (any rows, numpy or lists) and writes immediately."""
+
+    def __init__(self, layouts: dict[str, Layout], capacity: int, chunk: int = CHUNK_STEPS):
         self.layouts = dict(layouts)
         self.capacity = max(int(capacity), 1)
-        self.size = 0
-        self.rows = {g: np.zeros((self.capacity, lay.size)) for g, lay in self.layouts.items()}
+        self.chunk = max(int(chunk), 1)
+        self._columns: dict[str, slice] = {}
+        start = 0
+        for g, lay in self.layouts.items():
+            self._columns[g] = slice(start, start + lay.size)
+            start += lay.size
+        self.width = start
+        self._table = np.zeros((self.capacity, self.width))
+        self._stored = 0  # rows in the table
+        self._packed: list[bytes] = []  # rows packed by append, not yet in the table
+        self._pack = struct.Struct(f"{self.width}d").pack  # native float64, as numpy reads it back
         self._group_of = {name: g for g, lay in self.layouts.items() for name in lay.slices}
 
+    @property
+    def size(self) -> int:
+        return self._stored + len(self._packed)
+
+    @property
+    def rows(self) -> dict[str, np.ndarray]:
+        """{group: (capacity, size) table}; rows [0, size) are the logged ones."""
+        self._flush()
+        return {g: self._table[:, cols] for g, cols in self._columns.items()}
+
+    def append_values(self, *values: float) -> None:
+        """One control step as `width` floats: every group's row, in the order of `layouts`
+        (the caller star-unpacks its rows: `append_values(t, *state_row, *reference_row, ...)`)."""
+        packed = self._packed
+        packed.append(self._pack(*values))
+        if len(packed) >= self.chunk:
+            self._flush()
+
     def record(self, rows: dict[str, list | np.ndarray]) -> None:
-        k = self.size
-        if k == self.capacity:
-            self.capacity *= 2
-            for g, arr in self.rows.items():
-                grown = np.zeros((self.capacity, arr.shape[1]))
-                grown[:k] = arr
-                self.rows[g] = grown
+        """One control step given as {group: row} (lists or numpy rows), written at once."""
+        self._flush()
+        k = self._stored
+        self._reserve(k + 1)
         for g, row in rows.items():
-            self.rows[g][k] = row
-        self.size = k + 1
+            self._table[k, self._columns[g]] = row
+        self._stored = k + 1
+
+    def _reserve(self, rows: int) -> None:
+        if rows > self.capacity:
+            while self.capacity < rows:
+                self.capacity *= 2
+            grown = np.zeros((self.capacity, self.width))
+            grown[: self._stored] = self._table[: self._stored]
+            self._table = grown
+
+    def _flush(self) -> None:
+        packed = self._packed
+        m = len(packed)
+        if not m:
+            return
+        k = self._stored
+        self._reserve(k + m)
+        self._table[k: k + m] = np.frombuffer(b"".join(packed[:m]), dtype=np.float64).reshape(m, self.width)
+        self._stored = k + m
+        del packed[:m]  # exactly the rows copied (the log is meant for one thread at a time, as before)
+
+    def _group(self, g: str) -> np.ndarray:
+        """(size, group size) rows of one group."""
+        self._flush()
+        return self._table[: self._stored, self._columns[g]]
 
     def channels(self) -> dict[str, np.ndarray]:
         out: dict[str, np.ndarray] = {}
         for g, lay in self.layouts.items():
-            out.update(lay.unpack(self.rows[g][: self.size]))
+            out.update(lay.unpack(self._group(g)))
         return out
 
     def channel(self, name: str, last: int | None = None) -> np.ndarray:
         """One channel, optionally only its last `last` rows (the web app's plots)."""
         g = self._group_of[name]
-        start = 0 if last is None else max(self.size - last, 0)
+        self._flush()
+        size = self._stored
+        start = 0 if last is None else max(size - last, 0)
         sl, shape = self.layouts[g].slices[name]
-        rows = self.rows[g][start: self.size, sl]
+        cols = self._columns[g]
+        rows = self._table[start: size, cols.start + sl.start: cols.start + sl.stop]
         return rows.reshape((rows.shape[0],) + shape)
 
     def last(self, name: str) -> np.ndarray:

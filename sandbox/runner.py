@@ -3,7 +3,10 @@
 Each control step: read the state, hand it and the reference to the controller, check for
 divergence, log, hold the commanded wrench, and advance the plant by physics_hz / control_hz
 physics steps. References and disturbances are pure functions of time, sampled a block of steps
-at a time so that no per-step Python evaluates expressions.
+at a time so that no per-step Python evaluates expressions; each block is turned into per-step
+Python lists once, so that a step only indexes them. The per-step path makes no numpy call: on
+this machine one costs ~1-4 us on a small array, more than the float arithmetic it would replace
+(docs/performance.md).
 """
 
 from __future__ import annotations
@@ -12,6 +15,7 @@ import enum
 import math
 import time
 from dataclasses import dataclass, field
+from itertools import chain
 from pathlib import Path
 
 import msgspec
@@ -92,6 +96,11 @@ class Runner:
         self.max_err = s.divergence.max_position_error_m
         self.n = s.quadrotors.count
         self.min_tilt_cos = float(np.cos(np.deg2rad(s.divergence.max_tilt_deg)))
+        # Where the divergence check finds x0 and each R_i[2][2] (b3 . e3) in the state row.
+        state_slices = assembly.plant.layout.slices
+        self._x0_cols = state_slices["x0"][0]
+        r_cols = state_slices["R"][0]
+        self._tilt_cols = slice(r_cols.start + 8, r_cols.stop, 9)
         # The web app scales the scenario's disturbances live; 1.0 everywhere is the scenario itself.
         self.disturbance_scale = {"payload_force": 1.0, "payload_moment": 1.0, "quad_force": 1.0, "quad_moment": 1.0}
         self._block_start = -1
@@ -106,19 +115,32 @@ class Runner:
         times = (self.k + np.arange(BLOCK_STEPS)) * self.control_dt
         r = self.a.trajectory.sample(times)
         self._ref_rows = np.concatenate([r.x, r.v, r.a, r.R.reshape(-1, 9), r.Omega, r.Omega_dot], axis=1)
+        self._ref_lists = self._ref_rows.tolist()  # one conversion per block, not one per step
         d = self.a.disturbances.sample(times)
         self._dist_rows = {"payload_force": d.payload_force, "payload_moment": d.payload_moment,
-                           "quad_force": d.quad_force.reshape(BLOCK_STEPS, -1),
-                           "quad_moment": d.quad_moment.reshape(BLOCK_STEPS, -1)}
+                           "quad_force": d.quad_force, "quad_moment": d.quad_moment}
+        self._split_disturbances(0)
 
-    def _disturbance(self, i: int) -> dict[str, list | None]:
-        """This step's disturbances as float lists, scaled; None for a channel that is off."""
+    def _split_disturbances(self, first: int) -> None:
+        """This block's disturbances, scaled, as per-step Python lists from step `first` of the block on:
+        (payload force, payload moment, n quadrotor forces, n quadrotor moments, the logged row), with
+        None for a channel that is off or scaled to zero (logged as zeros). Called at each refill and
+        again when `disturbance_scale` changes; the values are those of scaling each step's numpy row."""
         active, scale = self.a.disturbances.active, self.disturbance_scale
-        out = {}
+        self._scale_used = dict(scale)
+        steps = BLOCK_STEPS - first
+        per_channel, logged = [], []
         for name, rows in self._dist_rows.items():
             k = scale[name]
-            out[name] = (rows[i] * k).tolist() if getattr(active, name) and k != 0.0 else None
-        return out
+            if getattr(active, name) and k != 0.0:
+                scaled = rows[first:] * k
+                per_channel.append(scaled.tolist())  # (steps, 3) or (steps, n, 3) nested lists
+                logged.append(scaled.reshape(steps, -1))
+            else:
+                per_channel.append([None] * steps)
+                logged.append(np.zeros((steps, len(self._zeros[name]))))
+        split = list(zip(*per_channel, np.concatenate(logged, axis=1).tolist()))
+        self._dist_steps = [None] * first + split
 
     def step(self) -> bool:
         """One control step; False once the run has ended (completed or diverged)."""
@@ -129,49 +151,60 @@ class Runner:
             return False
         clock = time.perf_counter
         t0 = clock()
-        if self._block_start < 0 or self.k - self._block_start >= BLOCK_STEPS:
-            self._refill()
         i = self.k - self._block_start
-        ref_row = self._ref_rows[i]
-        ref = PayloadReference.from_row(ref_row.tolist())
+        if self._block_start < 0 or i >= BLOCK_STEPS:
+            self._refill()
+            i = 0
+        ref_row = self._ref_lists[i]
+        ref = PayloadReference.from_row(ref_row)
         plant = self.a.plant
         state = plant.read_state()
         self.last_state = state
         t1 = clock()
         out = self.a.controller.update(state, ref)
         t2 = clock()
-        dist = self._disturbance(i)
-        st_R = state.R.tolist() if dist["quad_force"] is not None else None
-        qf, qm = dist["quad_force"], dist["quad_moment"]
-        plant.hold(out.command, st_R, state.R0.tolist(), dist["payload_force"], dist["payload_moment"],
-                   None if qf is None else [qf[3 * j: 3 * j + 3] for j in range(self.n)],
-                   None if qm is None else [qm[3 * j: 3 * j + 3] for j in range(self.n)],
+        if self.disturbance_scale != self._scale_used:  # the web app moved a slider
+            self._split_disturbances(i)
+        pf, pm, qf, qm, dist_row = self._dist_steps[i]
+        st = state.lists()
+        plant.hold(out.command, st.R if qf is not None else None, st.R0, pf, pm, qf, qm,
                    wrench=out.wrench, cable_forces=out.cable_forces)
-        diverged = self._check(state, ref, out)
+        row = state.row
+        diverged = self._check(state, row, ref, out)
         if self.log is not None:
-            self._record(state, ref_row, out, dist)
+            applied = list(plant.thrust)
+            for m in plant.moment:
+                applied += m
+            # groups in `self.layouts` order: time, state, reference, telemetry, applied, disturbance
+            self.log.append_values(state.t, *row, *ref_row, *out.telemetry, *applied, plant.payload_mass, *dist_row)
         t3 = clock()
-        self.timings.readout += t1 - t0
-        self.timings.controller += t2 - t1
-        self.timings.logging += t3 - t2
+        timings = self.timings
+        timings.readout += t1 - t0
+        timings.controller += t2 - t1
+        timings.logging += t3 - t2
         if diverged:
             return False
         plant.step(self.substeps)
-        self.timings.physics += clock() - t3
+        timings.physics += clock() - t3
         self.k += 1
         return True
 
-    def _check(self, state, ref, out) -> bool:
+    def _check(self, state, row, ref, out) -> bool:
+        """Divergence: a NaN or Inf anywhere in the state or the command, the payload position error,
+        the quadrotor tilt. On Python floats from the state row; numpy only to word a divergence."""
         cmd = out.command
-        # A NaN or Inf anywhere makes the sum non-finite: one test covers every number read and sent.
-        if not math.isfinite(float(state.flat.sum()) + math.fsum(cmd.thrust) + math.fsum(map(sum, cmd.moment))):
-            return self._diverge("non-finite state or command (NaN or Inf)")
-        error = math.dist(state.x0.tolist(), ref.x)
+        # hypot(all) < 1e300 means every value is finite and below 1e300, so the sum below is finite
+        # whatever its order; otherwise decide exactly as before, with the numpy sum.
+        if not math.hypot(*row, *cmd.thrust, *chain.from_iterable(cmd.moment)) < 1e300:
+            # A NaN or Inf anywhere makes the sum non-finite: one test covers every number read and sent.
+            if not math.isfinite(float(state.flat.sum()) + math.fsum(cmd.thrust) + math.fsum(map(sum, cmd.moment))):
+                return self._diverge("non-finite state or command (NaN or Inf)")
+        error = math.dist(row[self._x0_cols], ref.x)
         if error > self.max_err:
             return self._diverge(f"payload position error {error:.3f} m exceeds divergence.max_position_error_m "
                                  f"= {self.max_err} m")
-        tilt_cos = state.R[:, 2, 2]  # b3 . e3
-        if float(tilt_cos.min()) < self.min_tilt_cos:
+        if min(row[self._tilt_cols]) < self.min_tilt_cos:  # b3 . e3 of each quadrotor
+            tilt_cos = state.R[:, 2, 2]
             i = int(np.argmin(tilt_cos))
             return self._diverge(f"quadrotor {i} tilted {np.rad2deg(np.arccos(np.clip(tilt_cos[i], -1, 1))):.1f} deg, "
                                  f"past divergence.max_tilt_deg")
@@ -181,18 +214,6 @@ class Runner:
         self.status = ExitStatus.DIVERGED
         self.reason = f"t = {self.t:.3f} s: {reason}"
         return True
-
-    def _record(self, state, ref_row, out, dist) -> None:
-        plant = self.a.plant
-        applied = list(plant.thrust)
-        for m in plant.moment:
-            applied += m
-        applied.append(plant.payload_mass)
-        disturbance = []
-        for name in ("payload_force", "payload_moment", "quad_force", "quad_moment"):
-            disturbance += dist[name] if dist[name] is not None else self._zeros[name]
-        self.log.record({"time": [state.t], "state": state.flat, "reference": ref_row, "telemetry": out.telemetry,
-                         "applied": applied, "disturbance": disturbance})
 
     def run(self, progress=None) -> RunResult:
         start = time.perf_counter()

@@ -1,8 +1,10 @@
 """What the plant reports and the controller reads: the measured state of the whole system.
 
-The state is one flat row of floats (`state_layout`), so it is built with one numpy call and logged
-with one assignment. `SystemState` gives numpy views of it, stacked over the n quadrotors as (n, 3)
-vectors and (n, 3, 3) rotations; `StateLists` gives the same numbers as Python floats for the
+The state is one flat row of floats (`state_layout`). A plant hands it over as a Python list (`row`)
+or as a numpy array (`flat`); the other form is made only when something asks for it, since the
+closed loop itself (controller, divergence check, log) needs no numpy array of the state
+(docs/performance.md). `SystemState` gives numpy views of it, stacked over the n quadrotors as
+(n, 3) vectors and (n, 3, 3) rotations; `StateLists` gives the same numbers as Python floats for the
 controller's per-element arithmetic. Conventions are those of `sandbox.conventions` (ENU, R
 body->world, Omega in the body frame, q_i from quadrotor i to its attachment point).
 """
@@ -51,18 +53,40 @@ class StateLists:
 
 
 class SystemState:
-    """Numpy views of the flat state row (by `state_layout` name), plus the same numbers as floats."""
+    """Numpy views of the flat state row (by `state_layout` name), plus the same numbers as floats.
 
-    def __init__(self, t: float, flat: np.ndarray, layout: Layout, lists: StateLists):
+    Give `flat` (a numpy row) or `row` (a list of floats in the same order): `state.flat` builds the
+    numpy row from the list on first use, `state.row` the list from the numpy row."""
+
+    def __init__(self, t: float, flat: np.ndarray | None, layout: Layout, lists: StateLists, row: list | None = None):
+        if flat is None and row is None:
+            raise ValueError("SystemState needs the state as a numpy row (flat) or as a list (row)")
         self.t = t
-        self.flat = flat  # the whole row; one isfinite() or one log assignment covers everything
+        self._flat = flat
+        self._row = row
         self.layout = layout
         self._lists = lists
+
+    @property
+    def flat(self) -> np.ndarray:
+        """The whole row as a numpy array; one isfinite() covers everything."""
+        flat = self._flat
+        if flat is None:
+            flat = self._flat = np.array(self._row, dtype=float)
+        return flat
+
+    @property
+    def row(self) -> list:
+        """The whole row as Python floats (what the runner checks and logs)."""
+        row = self._row
+        if row is None:
+            row = self._row = self._flat.tolist()
+        return row
 
     def __getattr__(self, name: str) -> np.ndarray:
         layout = self.__dict__["layout"]
         if name in layout.slices:
-            return layout.view(self.__dict__["flat"], name)
+            return layout.view(self.flat, name)
         raise AttributeError(name)
 
     @property

@@ -12,6 +12,7 @@ applied again before every physics step, because PyBullet clears external forces
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -96,10 +97,14 @@ class PyBulletPlant:
         self.bodies = [self.payload, *self.quads]
         self.layout = state_layout(self.n)
         self._moment_max = self.spec.quad.moment_max.tolist()
+        self._moment_min = [-m for m in self._moment_max]
         self._rho = self.spec.rho.tolist()
         self._length = self.spec.cable_length.tolist()
+        # What read_state walks per quadrotor: its body, its cable's payload-side joint, rho_i, l_i.
+        self._cables = list(zip(self.quads, self.payload_joints, self._rho, self._length))
         self._hold_payload = (ORIGIN, ORIGIN)
         self._payload_disturbed = False
+        self._held = []
         self._prime_constraint_forces(init)
 
     def _prime_constraint_forces(self, init: InitialState) -> None:
@@ -168,92 +173,147 @@ class PyBulletPlant:
         R (n rotations) and R0 are row lists. Everything is applied in each body's own frame at its
         centre of mass, so the wrench does not depend on where the body moves within the control
         step; world-frame disturbance forces are rotated into the body with the attitude at the start
-        of the step (zero-order hold). `wrench` and `cable_forces` are for plants without quadrotors."""
+        of the step (zero-order hold). `wrench` and `cable_forces` are for plants without quadrotors.
+
+        The arithmetic is written out (no generator expressions, no min/max or vec3 calls per
+        element) in the same order of operations as the code it replaces, so the numbers are those of
+        v3.add(force, v3.mat_t_vec(R_i, Delta_xi)) bit for bit."""
         quad = self.spec.quad
         f_lo, f_hi = quad.thrust_min, quad.thrust_max
-        m_hi = self._moment_max
-        self.thrust = [min(max(f, f_lo), f_hi) for f in command.thrust]
-        self.moment = [tuple(min(max(m[k], -m_hi[k]), m_hi[k]) for k in range(3)) for m in command.moment]
+        hx, hy, hz = self._moment_max
+        lx, ly, lz = self._moment_min
+        # Clipping as `min(max(x, lo), hi)`, written as the two comparisons those builtins make
+        # (same result for every input, NaN included; each builtin call costs ~0.1-0.2 us here).
+        thrusts = []
+        for f in command.thrust:
+            if f_lo > f:
+                f = f_lo
+            if f_hi < f:
+                f = f_hi
+            thrusts.append(f)
+        moments = []
+        for mx, my, mz in command.moment:
+            if lx > mx:
+                mx = lx
+            if hx < mx:
+                mx = hx
+            if ly > my:
+                my = ly
+            if hy < my:
+                my = hy
+            if lz > mz:
+                mz = lz
+            if hz < mz:
+                mz = hz
+            moments.append((mx, my, mz))
+        self.thrust, self.moment = thrusts, moments
         held = []
         for i, body in enumerate(self.quads):
-            force = (0.0, 0.0, self.thrust[i])  # thrust along body z
-            if quad_force is not None:
-                force = v3.add(force, v3.mat_t_vec(R[i], quad_force[i]))  # + R_i^T Delta_xi
-            moment = self.moment[i] if quad_moment is None else v3.add(self.moment[i], quad_moment[i])
+            if quad_force is None:
+                force = (0.0, 0.0, thrusts[i])  # thrust along body z
+            else:  # + R_i^T Delta_xi
+                (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = R[i]
+                dx, dy, dz = quad_force[i]
+                force = (0.0 + (r00 * dx + r10 * dy + r20 * dz), 0.0 + (r01 * dx + r11 * dy + r21 * dz),
+                         thrusts[i] + (r02 * dx + r12 * dy + r22 * dz))
+            moment = moments[i]
+            if quad_moment is not None:
+                mx, my, mz = moment
+                ex, ey, ez = quad_moment[i]
+                moment = (mx + ex, my + ey, mz + ez)
             held.append((body, force, moment))
-        self._hold_quads = held
         self._payload_disturbed = payload_force is not None or payload_moment is not None
         if self._payload_disturbed:
             f0 = v3.mat_t_vec(R0, payload_force) if payload_force is not None else ORIGIN
             self._hold_payload = (f0, payload_moment if payload_moment is not None else ORIGIN)
+            held.append((self.payload, *self._hold_payload))  # after the quadrotors, as before
+        self._held = held
 
     def step(self, count: int) -> None:
+        """`count` physics steps. PyBullet clears external forces after each one, so the held wrench
+        is applied again before every step: two calls per body, with positional arguments (passing
+        physicsClientId by keyword costs ~0.2 us more per call here, docs/performance.md)."""
         c = self.client
-        apply_force, apply_torque, link = pb.applyExternalForce, pb.applyExternalTorque, pb.LINK_FRAME
-        held = self._hold_quads
+        apply_force, apply_torque, simulate = pb.applyExternalForce, pb.applyExternalTorque, pb.stepSimulation
+        link = pb.LINK_FRAME
+        held = self._held
         for _ in range(count):
             for body, force, torque in held:
-                apply_force(body, -1, force, ORIGIN, link, physicsClientId=c)
-                apply_torque(body, -1, torque, link, physicsClientId=c)
-            if self._payload_disturbed:
-                apply_force(self.payload, -1, self._hold_payload[0], ORIGIN, link, physicsClientId=c)
-                apply_torque(self.payload, -1, self._hold_payload[1], link, physicsClientId=c)
-            pb.stepSimulation(physicsClientId=c)
+                apply_force(body, -1, force, ORIGIN, link, c)
+                apply_torque(body, -1, torque, link, c)
+            simulate(c)
         self.t += count * self.dt
 
     # ----------------------------------------------------------------- read-out
     def read_state(self) -> SystemState:
         """Every number PyBullet reports, plus the cable quantities derived from them, as one row in
-        `state_layout` order. The arithmetic is on Python floats: each numpy call on a small array
-        costs about a microsecond here, several times the cost of the whole float computation."""
-        c, n = self.client, self.n
-        poses, twists, rots = [], [], []
-        for body in self.bodies:
-            pos, orn = pb.getBasePositionAndOrientation(body, physicsClientId=c)
-            lin, ang = pb.getBaseVelocity(body, physicsClientId=c)
-            r = pb.getMatrixFromQuaternion(orn)  # row-major R, body -> world
-            poses.append(pos)
-            twists.append((lin, ang))
-            rots.append((r[0:3], r[3:6], r[6:9]))
-        forces = [pb.getConstraintState(j, physicsClientId=c) for j in self.payload_joints]
+        `state_layout` order (a list: `SystemState` makes the numpy row only if asked).
+
+        The arithmetic is on Python floats: each numpy call on a small array costs about a
+        microsecond here, several times the cost of the whole float computation. It is written out
+        in the same order of operations as the vec3 helpers it replaces (a Python call costs more
+        than the arithmetic inside it), so the numbers are unchanged bit for bit."""
+        c = self.client
+        base_pose, base_velocity = pb.getBasePositionAndOrientation, pb.getBaseVelocity
+        matrix, constraint_state = pb.getMatrixFromQuaternion, pb.getConstraintState
+        x0, orn = base_pose(self.payload, c)
+        v0, w0 = base_velocity(self.payload, c)
+        r = matrix(orn)  # row-major R, body -> world
+        a00, a01, a02, a10, a11, a12, a20, a21, a22 = r
+        R0 = (r[0:3], r[3:6], r[6:9])
+        wx, wy, wz = w0
         # Body-frame angular velocity Omega = R^T omega_world (R_dot = R [Omega]x).
-        Omegas = [v3.mat_t_vec(rot, tw[1]) for rot, tw in zip(rots, twists)]
-        x0, R0 = poses[0], rots[0]
-        v0, w0 = twists[0]
-        row = [*x0, *v0, *R0[0], *R0[1], *R0[2], *Omegas[0]]
-        for i in range(1, n + 1):
-            row += poses[i]
-        for i in range(1, n + 1):
-            row += twists[i][0]
-        for i in range(1, n + 1):
-            row += (*rots[i][0], *rots[i][1], *rots[i][2])
-        for i in range(1, n + 1):
-            row += Omegas[i]
-        qs, omegas, tensions, stretches, q_list, omega_list = [], [], [], [], [], []
-        for i in range(n):
-            rho_w = v3.mat_vec(R0, self._rho[i])
-            d = v3.sub(v3.add(x0, rho_w), poses[i + 1])
-            dist = v3.norm(d)
-            q = v3.scale(1.0 / dist, d)
-            rel_vel = v3.sub(v3.add(v0, v3.cross(w0, rho_w)), twists[i + 1][0])
-            q_dot = v3.scale(1.0 / dist, v3.sub(rel_vel, v3.scale(v3.dot(q, rel_vel), q)))
-            omega = v3.cross(q, q_dot)
-            qs += q
-            omegas += omega
-            q_list.append(q)
-            omega_list.append(omega)
+        Omega0 = (a00 * wx + a10 * wy + a20 * wz, a01 * wx + a11 * wy + a21 * wz, a02 * wx + a12 * wy + a22 * wz)
+        x0x, x0y, x0z = x0
+        v0x, v0y, v0z = v0
+        xs, vs, Rs, mats, Omegas, qs, omegas, tensions, stretches = [], [], [], [], [], [], [], [], []
+        for body, joint, (p0, p1, p2), length in self._cables:
+            pos, orn = base_pose(body, c)
+            lin, ang = base_velocity(body, c)
+            m = matrix(orn)
+            m00, m01, m02, m10, m11, m12, m20, m21, m22 = m
+            ox, oy, oz = ang
+            xs.append(pos)
+            vs.append(lin)
+            mats.append(m)
+            Rs.append((m[0:3], m[3:6], m[6:9]))
+            Omegas.append((m00 * ox + m10 * oy + m20 * oz, m01 * ox + m11 * oy + m21 * oz,
+                           m02 * ox + m12 * oy + m22 * oz))
+            # rho_w = R0 rho_i; d = x0 + rho_w - x_i, the quadrotor-to-attachment vector
+            rwx = a00 * p0 + a01 * p1 + a02 * p2
+            rwy = a10 * p0 + a11 * p1 + a12 * p2
+            rwz = a20 * p0 + a21 * p1 + a22 * p2
+            px, py, pz = pos
+            dx = (x0x + rwx) - px
+            dy = (x0y + rwy) - py
+            dz = (x0z + rwz) - pz
+            dist = math.sqrt(dx * dx + dy * dy + dz * dz)
+            inv = 1.0 / dist
+            qx, qy, qz = inv * dx, inv * dy, inv * dz
+            # relative velocity of the attachment point: v0 + w0 x rho_w - v_i
+            vx, vy, vz = lin
+            ux = (v0x + (wy * rwz - wz * rwy)) - vx
+            uy = (v0y + (wz * rwx - wx * rwz)) - vy
+            uz = (v0z + (wx * rwy - wy * rwx)) - vz
+            # q_dot = (rel_vel - (q . rel_vel) q) / dist; omega = q x q_dot
+            s = qx * ux + qy * uy + qz * uz
+            qdx, qdy, qdz = inv * (ux - s * qx), inv * (uy - s * qy), inv * (uz - s * qz)
+            qs.append((qx, qy, qz))
+            omegas.append((qy * qdz - qz * qdy, qz * qdx - qx * qdz, qx * qdy - qy * qdx))
             # getConstraintState gives the constraint force in world coordinates with the sign of the
             # force on the rod at C_i; a taut cable pulls the rod toward the payload, along +q_i, so
             # tension = F . q_i (checked against a static hang); a rod in compression reads negative.
-            tensions.append(v3.dot(forces[i], q))
-            stretches.append(dist - self._length[i])
-        row += qs
-        row += omegas
+            f = constraint_state(joint, c)
+            tensions.append(f[0] * qx + f[1] * qy + f[2] * qz)
+            stretches.append(dist - length)
+        row = [*x0, *v0, *r, *Omega0]
+        for part in (xs, vs, mats, Omegas, qs, omegas):
+            for values in part:
+                row += values
         row += tensions
         row += stretches
-        lists = StateLists(x0=x0, v0=v0, R0=R0, Omega0=Omegas[0], x=poses[1:], v=[tw[0] for tw in twists[1:]],
-                           R=rots[1:], Omega=Omegas[1:], q=q_list, omega=omega_list)
-        return SystemState(t=self.t, flat=np.array(row), layout=self.layout, lists=lists)
+        lists = StateLists(x0=x0, v0=v0, R0=R0, Omega0=Omega0, x=xs, v=vs, R=Rs, Omega=Omegas, q=qs, omega=omegas)
+        return SystemState(self.t, None, self.layout, lists, row=row)
 
     def close(self) -> None:
         if self.client is not None and pb.isConnected(self.client):
