@@ -1,12 +1,12 @@
 # The two commands a new user needs (README.md):
-#   make run    set up .venv and run the main job on the default scenario
-#   make test   set up .venv and run the test suite
+#   make run    set up .venv and start the live web app (sandbox serve) on paper_group_b
+#   make test   set up .venv (plus Chromium and playwright for the browser test) and run the test suite
 PYTHON ?= python3
 VENV   ?= .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed-stamp
 
-.PHONY: run test bench clean
+.PHONY: run test bench clean browser-deps
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -15,9 +15,14 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 run: $(STAMP)
-	$(VENV)/bin/sandbox run scenarios/circle.yaml --plot
+	$(VENV)/bin/sandbox serve scenarios/paper_group_b.yaml
 
-test: $(STAMP)
+# The browser test drives Debian's chromium through Playwright (installed by the test extra);
+# `playwright install` (a browser download) is never run: it fails on closed networks.
+browser-deps: $(STAMP)
+	command -v chromium >/dev/null || (apt-get update && DEBIAN_FRONTEND=noninteractive apt-get install -y chromium)
+
+test: $(STAMP) browser-deps
 	$(PY) -m pytest
 
 bench: $(STAMP)

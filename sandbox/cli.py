@@ -95,6 +95,13 @@ def cmd_compare(args) -> int:
     return EXIT_OK
 
 
+def cmd_serve(args) -> int:
+    # The web app lives in web/ (the simulation package never imports it); loaded only for `serve`.
+    from web.app import serve
+
+    return serve(args.scenario, host=args.host, port=args.port, controller=args.controller, duration=args.duration)
+
+
 def _parse_set(item: str) -> tuple[str, object]:
     import yaml
 
@@ -132,6 +139,13 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--duration", type=float, default=10.0, help="simulated seconds per measurement")
     bench.add_argument("--solvers", action="store_true", help="compare the constraint solvers (stretch, cost)")
     bench.set_defaults(func=cmd_bench)
+    serve = sub.add_parser("serve", help="live-tuning web app (Viser): 3D scene, sliders, plots; prints its URL")
+    serve.add_argument("scenario", nargs="?", default="scenarios/paper_group_b.yaml")
+    serve.add_argument("--host", default="127.0.0.1", help="interface to bind (default 127.0.0.1: this machine only)")
+    serve.add_argument("--port", type=int, default=8080, help="port (0: any free port; the URL printed is the real one)")
+    serve.add_argument("--controller", help="controller name (default: the scenario's)")
+    serve.add_argument("--duration", type=float, default=3600.0, help="simulated seconds before the run ends")
+    serve.set_defaults(func=cmd_serve)
     return parser
 
 

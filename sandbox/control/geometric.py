@@ -9,6 +9,7 @@ data the URDF and the scenario declare. The plant's true payload is never passed
 from __future__ import annotations
 
 from dataclasses import dataclass
+from itertools import chain
 
 import numpy as np
 
@@ -78,27 +79,14 @@ class GeometricController:
         for i in range(self.n):
             u, e_q = self.cable.thrust_vector(i, mu_d[i], st.q[i], st.omega[i], a[i])
             thrust, moment, e_R = self.attitude.control(i, u, st.R[i], st.Omega[i])
-            us += u
-            e_qs += e_q
+            us.append(u)
+            e_qs.append(e_q)
             thrusts.append(thrust)
             moments.append(moment)
-            e_Rs += e_R
+            e_Rs.append(e_R)
         fl1, ig = self.first_level, self.first_level.integral
-        row = [*fl.F_d, *fl.M_d, *fl.e_x, *fl.e_v, *fl.e_R, *fl.e_Omega]
-        for mu in mu_d:
-            row += mu
-        row += us
-        row += e_qs
-        row += e_Rs
-        row += thrusts
-        for m in moments:
-            row += m
-        row += fl1.m_bar
-        row += fl1.J_bar
-        row += fl1.phi_x_values()
-        row += fl1.phi_R_values()
-        row += ig.delta_x0
-        row += ig.delta_R0
-        for d in ig.delta_xi:
-            row += d
+        # One C-level chain instead of ~25 list extensions: this row is built every control step.
+        row = list(chain(fl.F_d, fl.M_d, fl.e_x, fl.e_v, fl.e_R, fl.e_Omega, *mu_d, *us, *e_qs, *e_Rs, thrusts,
+                         *moments, fl1.m_bar, fl1.J_bar, fl1.phi_x_values(), fl1.phi_R_values(), ig.delta_x0,
+                         ig.delta_R0, *ig.delta_xi))
         return ControlOutput(QuadCommand(thrust=thrusts, moment=moments), (fl.F_d, fl.M_d), mu_d, row)

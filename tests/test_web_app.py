@@ -1,0 +1,208 @@
+"""The web app without a browser: GUI handlers -> command queue -> runner at a step boundary."""
+
+import random
+import subprocess
+import sys
+import threading
+import time
+
+import pytest
+from pathlib import Path
+
+from sandbox.config.controller import CONTROLLER_NAMES
+from web.app import App
+from web.settings import DISTURBANCE_MAX, LOG_GAINS, MASS_MIN_KG, SPEEDS
+
+REPO = Path(__file__).resolve().parents[1]
+GROUP_B = REPO / "scenarios" / "paper_group_b.yaml"
+
+
+@pytest.fixture
+def app(tmp_path):
+    a = App(GROUP_B, port=0, runs_dir=tmp_path / "runs")
+    yield a
+    a.stop()
+
+
+def test_server_binds_localhost_by_default(app):
+    assert app.url.startswith("http://127.0.0.1:")
+    assert app.server.get_port() > 0
+
+
+def test_mass_slider_reaches_the_plant_at_the_next_control_step(app):
+    plant = app.runner.a.plant
+    assert plant.payload_mass == 5.0
+    app.advance(3)
+    app.controls.mass.value = 7.5  # what a browser's slider does: the handle's on_update runs
+    assert plant.payload_mass == 5.0, "a GUI callback must not touch the plant; only the simulation step does"
+    app.advance(1)
+    assert plant.payload_mass == 7.5
+    assert app.runner.log.last("payload_mass_true") == 7.5  # the step after the change ran with it
+    assert app.state.payload_mass == 7.5
+    app.set_payload_mass(1e6)  # out of range: clamped to the slider's range
+    app.advance(1)
+    assert plant.payload_mass == app.settings.mass_max == app.controls.mass.max
+    app.set_payload_mass(-3)
+    app.advance(1)
+    assert plant.payload_mass == MASS_MIN_KG
+
+
+def test_disturbance_toggles_and_gains(app):
+    app.controls.dist.value = 2.0
+    app.controls.d_moment.value = False
+    app.controls.d_quads.value = False
+    app.advance(1)
+    assert app.runner.disturbance_scale == {"payload_force": 2.0, "payload_moment": 0.0, "quad_force": 0.0,
+                                            "quad_moment": 0.0}
+    app.set_disturbance(amplitude=99)
+    app.set_controller("adaptive_neuro")  # rebuild: settings back to the scenario ...
+    app.set_gain("eta_m", 0.05)  # ... then this applies to the new runner
+    app.controls.gains["gamma_x_scale"].value = 1.0  # slider in log10: x10
+    app.controls.gains["h_x0"].value = LOG_GAINS["h_x0"][0]  # lowest position: off
+    app.advance(1)
+    fl = app.runner.a.controller.first_level
+    assert app.runner.a.scenario.controller.name == "adaptive_neuro"
+    assert fl.adaptation.eta_m == pytest.approx(0.05)
+    assert fl.gamma_x == pytest.approx([50000.0, 50000.0, 10000.0])
+    assert fl.h_x0 == 0.0
+    assert app.runner.disturbance_scale["payload_force"] == 1.0  # reset by the rebuild
+    app.set_disturbance(amplitude=99)
+    app.advance(1)
+    assert app.runner.disturbance_scale["payload_force"] == DISTURBANCE_MAX
+
+
+def test_controller_switch_reset_pause_and_step(app):
+    app.start()
+    app.set_controller("adaptive_neuro")
+    _wait(lambda: app.state.controller == "adaptive_neuro" and app.state.t > 0.1)
+    assert app.runner.a.controller.name == "adaptive_neuro" and app.state.epoch == 1
+    app.set_payload_mass(6.0)
+    app.pause()
+    _wait(lambda: app.state.paused)
+    t = app.state.t
+    time.sleep(0.3)
+    assert app.state.t == t, "paused, the simulation must not advance"
+    app.step_once()
+    _wait(lambda: app.state.t > t)
+    assert app.state.t == pytest.approx(t + app.runner.control_dt)
+    app.reset()
+    _wait(lambda: app.state.epoch == 2)
+    st = app.state
+    assert st.t == 0.0 and st.paused and st.controller == "adaptive_neuro" and st.payload_mass == 5.0
+    assert app.controls.mass.value == 5.0  # the widget shows the restored value
+    app.resume()
+    _wait(lambda: app.state.t > 0.1)
+    with pytest.raises(ValueError):
+        app.set_controller("pid")
+    with pytest.raises(ValueError):
+        app.set_scenario("nope")
+
+
+def test_divergence_is_reported_and_reset_restores(app):
+    app.set_payload_mass(9.5)  # the baseline controller with a 1 kg model cannot hold it
+    app.advance(5000)
+    st = app.state
+    assert st.status == "diverged" and ("exceeds" in st.reason or "tilted" in st.reason)
+    app.controls.show_status(st)
+    assert app.controls.banner.visible and "Diverged" in app.controls.banner.content
+    app.advance(10)  # the server keeps going; the runner stays diverged
+    app.reset()
+    app.advance(10)
+    assert app.state.status == "running" and app.state.payload_mass == 5.0 and app.state.steps == 10
+
+
+def test_save_run_writes_log_and_metrics(app, tmp_path):
+    app.advance(50)
+    fut = app.save_run()
+    app.apply_pending()
+    out = fut.result(timeout=1)
+    assert (out / "log.npz").is_file() and (out / "metrics.json").is_file()
+    assert str(out.resolve()) in app.controls.saved.content
+
+
+def test_scenario_switch_changes_the_scene(app):
+    app.set_scenario("four_quads_uneven")
+    app.advance(5)
+    assert app.runner.a.scenario.quadrotors.count == 4 and app.state.scenario == "four_quads_uneven"
+    assert sum(q.visible for q in app.scene.quads) == 4
+    app.set_scenario("hover")
+    app.advance(5)
+    assert sum(q.visible for q in app.scene.quads) == 3
+
+
+def test_burst_of_gui_events_from_three_threads(app):
+    app.set_speed("max")
+    app.start()
+    c = app.controls
+    errors, seen = [], []
+    stop = threading.Event()
+
+    def watch():
+        while not stop.is_set():
+            seen.append(app.state)
+            time.sleep(0.002)
+
+    def fire(seed):
+        rng = random.Random(seed)
+        actions = [
+            lambda: setattr(c.mass, "value", rng.uniform(-5, 50)),  # also out of range
+            lambda: setattr(c.dist, "value", rng.uniform(-1, 5)),
+            lambda: setattr(rng.choice([c.d_force, c.d_moment, c.d_quads]), "value", rng.random() < 0.5),
+            lambda: setattr(c.gains[rng.choice(list(c.gains))], "value", rng.uniform(-6, 3)),
+            lambda: setattr(c.speed, "value", rng.choice(list(SPEEDS))),
+            lambda: app.toggle_pause(),
+            lambda: app.step_once(),
+            lambda: app.set_payload_mass(rng.uniform(0, 20)),
+        ]
+        rare = [lambda: setattr(c.controller, "value", rng.choice(CONTROLLER_NAMES)), lambda: app.reset(),
+                lambda: setattr(c.scenario, "value", rng.choice(["paper_group_b", "hover", "circle"]))]
+        try:
+            for _ in range(167):
+                (rng.choice(rare) if rng.random() < 0.03 else rng.choice(actions))()
+                time.sleep(rng.uniform(0, 0.004))
+        except Exception as exc:  # pragma: no cover - the assertion below reports it
+            errors.append(exc)
+
+    watcher = threading.Thread(target=watch)
+    watcher.start()
+    threads = [threading.Thread(target=fire, args=(s,)) for s in range(3)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    app.resume()
+    app.set_speed("x1")
+    _wait(lambda: not app.state.paused and app.state.speed == 1.0)
+    time.sleep(0.3)
+    stop.set()
+    watcher.join()
+    assert not errors, errors
+    assert app._thread.is_alive(), "the simulation thread died"
+    lo, hi = MASS_MIN_KG, app.settings.mass_max
+    for a, b in zip(seen, seen[1:]):
+        assert (b.epoch, b.t) >= (a.epoch, a.t), "sim time went back without a rebuild"
+    for st in seen:
+        assert lo <= st.payload_mass <= max(hi, 10.0)
+        assert st.controller in CONTROLLER_NAMES
+    st = app.state
+    with app._lock:  # the applied values agree with the plant and the runner
+        assert app.runner.a.plant.payload_mass == app.settings.payload_mass == st.payload_mass
+        assert app.runner.a.controller.name == st.controller
+        assert 0.0 <= app.settings.disturbance <= DISTURBANCE_MAX
+        assert app.controls.mass.value == app.settings.payload_mass
+    assert st.status in ("running", "diverged")
+
+
+def test_simulation_package_does_not_import_web():
+    code = ("import sys, sandbox.api, sandbox.runner, sandbox.cli, sandbox.build; "
+            "sys.exit(any(m == 'web' or m.startswith('web.') for m in sys.modules))")
+    assert subprocess.run([sys.executable, "-c", code], cwd=REPO).returncode == 0
+
+
+def _wait(cond, timeout=10.0):
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if cond():
+            return
+        time.sleep(0.01)
+    raise AssertionError("condition not reached in time")

@@ -1,0 +1,112 @@
+"""End to end: `sandbox serve` in a subprocess, the page in headless Chromium (Playwright), the
+payload-mass slider moved with the keyboard, and the change seen both on the page (status line) and
+in the server's own output. Skips locally without /usr/bin/chromium or playwright; fails in CI."""
+
+import os
+import queue
+import re
+import shutil
+import signal
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+CHROMIUM = "/usr/bin/chromium"
+CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking", "--disable-component-update",
+                 "--disable-quic", "--no-first-run", "--disable-sync"]
+
+
+def _require_browser():
+    missing = []
+    if not os.access(CHROMIUM, os.X_OK):
+        missing.append(f"{CHROMIUM} (apt-get install -y chromium)")
+    try:
+        import playwright.sync_api  # noqa: F401
+    except ImportError:
+        missing.append("the playwright python package (pip install playwright; no `playwright install` needed)")
+    if missing:
+        msg = "browser test needs " + " and ".join(missing)
+        if os.environ.get("CI", "").lower() in ("true", "1", "yes"):
+            pytest.fail(msg + " -- in CI this is a failure, not a skip (make test installs both)")
+        pytest.skip(msg)
+
+
+@pytest.fixture
+def server():
+    env = {**os.environ, "PYTHONUNBUFFERED": "1"}
+    proc = subprocess.Popen([sys.executable, "-m", "sandbox.cli", "serve", "--port", "0"], cwd=REPO, env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    lines: queue.Queue = queue.Queue()
+    threading.Thread(target=lambda: [lines.put(line) for line in proc.stdout], daemon=True).start()
+    url, output = None, []
+    deadline = time.monotonic() + 30
+    while url is None and time.monotonic() < deadline and proc.poll() is None:
+        try:
+            line = lines.get(timeout=0.5)
+        except queue.Empty:
+            continue
+        output.append(line)
+        m = re.search(r"sandbox serve: (http://127\.0\.0\.1:\d+)", line)
+        url = m.group(1) if m else None
+    if url is None:
+        proc.kill()
+        pytest.fail("sandbox serve printed no URL:\n" + "".join(output))
+    yield url, lines, output
+    proc.send_signal(signal.SIGTERM)
+    try:
+        proc.wait(timeout=10)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+
+
+def test_mass_slider_in_a_real_browser_reaches_the_server(server, tmp_path):
+    _require_browser()
+    from playwright.sync_api import sync_playwright
+
+    url, lines, output = server
+    with sync_playwright() as pw:
+        ctx = pw.chromium.launch_persistent_context(str(tmp_path / "chromium-profile"), executable_path=CHROMIUM,
+                                                    headless=True, args=CHROMIUM_ARGS,
+                                                    viewport={"width": 1200, "height": 760})
+        try:
+            page = ctx.new_page()
+            page.goto(url)
+            page.wait_for_function("() => !document.body.innerText.includes('Connecting')"
+                                   " && document.body.innerText.includes('plant payload mass: 5.00 kg')",
+                                   timeout=30000, polling=200)
+            notice = page.locator("[class*=Notification]").filter(has_text="Software WebGL").locator("button")
+            if notice.count():  # the software-rendering notice would hide part of the picture
+                try:
+                    notice.first.click(timeout=1000)
+                except Exception:
+                    pass
+            time.sleep(2.0)  # some flight and a flown path for the picture (before the 10 kg payload)
+            shot = tmp_path / "screenshot.png"
+            page.screenshot(path=str(shot))
+            slider = page.get_by_role("slider").first  # the first slider of the panel: payload mass
+            assert slider.get_attribute("aria-valuenow") == "5"
+            slider.focus()
+            t0 = time.monotonic()
+            slider.press("End")  # to the slider's maximum, 10 kg for this scenario
+            page.wait_for_function("() => document.body.innerText.includes('plant payload mass: 10.00 kg')",
+                                   timeout=10000, polling=200)
+            page_latency = time.monotonic() - t0
+            # The server's own report (a line per applied plant-mass change), independent of the page.
+            deadline = time.monotonic() + 10
+            while not any("plant payload mass 10.000 kg" in ln for ln in output) and time.monotonic() < deadline:
+                try:
+                    output.append(lines.get(timeout=0.2))
+                except queue.Empty:
+                    pass
+            assert any("plant payload mass 10.000 kg" in ln for ln in output), "".join(output)
+            print(f"slider -> plant -> page readout: {page_latency * 1000:.0f} ms")
+        finally:
+            ctx.close()
+    assert shot.stat().st_size > 10_000
+    (REPO / "docs").mkdir(exist_ok=True)
+    shutil.copyfile(shot, REPO / "docs" / "screenshot.png")

@@ -1,0 +1,133 @@
+"""The 3D scene: quadrotors, cables coloured by tension, payload and its desired pose, paths, grid.
+
+Nodes are created once and updated in place (re-adding a node invalidates its handle). Only the
+simulation thread calls `update`, with the runner it owns; nothing here touches PyBullet.
+"""
+
+from __future__ import annotations
+
+import re
+
+import numpy as np
+
+from sandbox.conventions import quat_wxyz_from_matrix
+from sandbox.plant.urdf_params import resolve_urdf
+
+PATH_SECONDS = 60.0  # flown path kept on screen
+PATH_DECIMATE = 25  # one path point every 25 control steps (20 Hz at 500 Hz control)
+TRAJ_SECONDS, TRAJ_DT = 30.0, 0.05
+SLACK = np.array([255, 0, 255], dtype=np.uint8)  # warning colour: cable tension <= 0
+# Shadows double the render passes; a software-rendered (headless) client then lags by seconds.
+NO_SHADOW = {"cast_shadow": False, "receive_shadow": False}
+LOW, HIGH = np.array([60, 200, 80.0]), np.array([230, 60, 20.0])
+
+
+def payload_box_size(scenario) -> tuple[float, float, float]:
+    """The payload URDF's visual box (the scene shows what PyBullet simulates)."""
+    try:
+        text = resolve_urdf(scenario.payload.urdf, "payload.urdf").read_text()
+        m = re.search(r'<box\s+size="([^"]+)"', text)
+        if m:
+            return tuple(float(v) for v in m.group(1).split())
+    except Exception:  # a display detail: never stop the app for it
+        pass
+    return (1.0, 1.0, 0.2)
+
+
+def tension_colors(tension: np.ndarray, scale: float) -> np.ndarray:
+    """(n, 2, 3) uint8: green (slack-ish) to red (high); magenta when tension <= 0."""
+    frac = np.clip(np.asarray(tension, dtype=float) / max(scale, 1e-6), 0.0, 1.0)[:, None]
+    rgb = (LOW + frac * (HIGH - LOW)).astype(np.uint8)
+    rgb[~(np.asarray(tension) > 0.0)] = SLACK  # also NaN
+    return np.repeat(rgb[:, None, :], 2, axis=1)
+
+
+def _segments(points: np.ndarray) -> np.ndarray:
+    if len(points) < 2:
+        points = np.zeros((2, 3)) if len(points) == 0 else np.repeat(points[:1], 2, axis=0)
+    return np.stack([points[:-1], points[1:]], axis=1).astype(np.float32)
+
+
+class Scene:
+    def __init__(self, server):
+        self.server = server
+        sc = server.scene
+        sc.set_up_direction("+z")
+        server.initial_camera.position = (2.6, -3.4, 3.2)
+        server.initial_camera.look_at = (0.6, 0.0, 1.5)
+        sc.add_grid("/ground", width=8.0, height=8.0, cell_size=0.5, section_size=1.0, shadow_opacity=0.0)
+        self.quads: list = []  # one frame per quadrotor (body and rotors are its children)
+        self.payload = sc.add_frame("/payload", axes_length=0.4, axes_radius=0.015)
+        self.payload_box = None
+        self.ghost = sc.add_frame("/desired", axes_length=0.3, axes_radius=0.008)
+        self.ghost_box = None
+        self.cables = sc.add_line_segments("/cables", np.zeros((1, 2, 3), np.float32), (0, 0, 0), thickness=0.015)
+        self.trajectory = sc.add_line_segments("/trajectory", np.zeros((1, 2, 3), np.float32), (90, 140, 255),
+                                               thickness=0.008)
+        self.path = sc.add_line_segments("/path", np.zeros((1, 2, 3), np.float32), (40, 40, 40), thickness=0.01)
+        self.frames = 0
+        self._box = None
+        self._n = 0
+
+    def rebuild(self, runner) -> None:
+        """A new runner (reset, controller or scenario change): same nodes, new sizes and counts."""
+        a = runner.a
+        sc = self.server.scene
+        box = payload_box_size(a.scenario)
+        if box != self._box:  # a box's size is fixed at creation: replace it (child nodes only)
+            self._box = box
+            if self.payload_box is not None:
+                self.payload_box.remove()
+                self.ghost_box.remove()
+            self.payload_box = sc.add_box("/payload/box", color=(200, 150, 60), dimensions=box, **NO_SHADOW)
+            self.ghost_box = sc.add_box("/desired/box", color=(90, 140, 255), dimensions=box, opacity=0.25, **NO_SHADOW)
+        self._n = n = a.scenario.quadrotors.count
+        arm = 0.169 / np.sqrt(2.0)
+        while len(self.quads) < n:
+            i = len(self.quads)
+            frame = sc.add_frame(f"/quads/q{i}", axes_length=0.15, axes_radius=0.006)
+            sc.add_box(f"/quads/q{i}/body", color=(50, 50, 60), dimensions=(0.12, 0.12, 0.05), **NO_SHADOW)
+            for j, (sx, sy) in enumerate(((1, 1), (-1, 1), (-1, -1), (1, -1))):
+                sc.add_box(f"/quads/q{i}/arm{j}", color=(80, 80, 90), dimensions=(0.17, 0.02, 0.015), **NO_SHADOW,
+                           position=(sx * arm / 2, sy * arm / 2, 0.0),
+                           wxyz=(np.cos(np.pi / 8 * (1 if sx * sy > 0 else -1)), 0, 0,
+                                 np.sin(np.pi / 8 * (1 if sx * sy > 0 else -1))))
+                sc.add_cylinder(f"/quads/q{i}/rotor{j}", radius=0.06, height=0.01, color=(230, 80, 60) if j < 2
+                                else (60, 60, 60), position=(sx * arm, sy * arm, 0.03), wxyz=(1, 0, 0, 0), **NO_SHADOW)
+            self.quads.append(frame)
+        for i, frame in enumerate(self.quads):
+            frame.visible = i < n
+        g = a.scenario.plant.gravity_mps2
+        self._tension_scale = 2.0 * a.scenario.payload.mass_kg * g / n
+        t = np.arange(0.0, min(TRAJ_SECONDS, runner.duration) + TRAJ_DT / 2, TRAJ_DT)
+        self.trajectory.points = _segments(a.trajectory.sample(t).x)
+        self.path.points = _segments(np.zeros((0, 3)))
+
+    def update(self, runner, state, with_path: bool) -> None:
+        """One frame from the runner's last state and log (simulation thread only)."""
+        a = runner.a
+        n = self._n
+        x, R = np.asarray(state.x), np.asarray(state.R)
+        x0, R0 = np.asarray(state.x0), np.asarray(state.R0)
+        attach = x0 + a.rho @ R0.T
+        log = runner.log
+        if log is not None and log.size:
+            ref_x, ref_R = log.last("x0_ref"), log.last("R0_ref")
+        else:
+            ref = a.trajectory.sample(np.array([runner.t]))
+            ref_x, ref_R = ref.x[0], ref.R[0]
+        with self.server.atomic():
+            for i in range(n):
+                self.quads[i].position = x[i]
+                self.quads[i].wxyz = quat_wxyz_from_matrix(R[i])
+            self.payload.position = x0
+            self.payload.wxyz = quat_wxyz_from_matrix(R0)
+            self.ghost.position = ref_x
+            self.ghost.wxyz = quat_wxyz_from_matrix(ref_R)
+            self.cables.points = np.stack([x, attach], axis=1).astype(np.float32)
+            self.cables.colors = tension_colors(np.asarray(state.tension), self._tension_scale)
+            if with_path and log is not None and log.size:
+                keep = int(PATH_SECONDS / runner.control_dt)
+                pts = log.channel("x0", last=keep)
+                self.path.points = _segments(pts[(len(pts) - 1) % PATH_DECIMATE::PATH_DECIMATE])
+        self.frames += 1
