@@ -16,7 +16,7 @@ from sandbox.runner import RunResult, Runner
 
 
 def make_runner(scenario, controller: str | None = None, duration: float | None = None, seed: int | None = None,
-                overrides: dict | None = None) -> Runner:
+                overrides: dict | None = None, log_keep_s: float | None = None) -> Runner:
     """scenario: a path, a mapping, or an already validated Scenario."""
     merged = dict(overrides or {})
     if controller is not None:
@@ -27,7 +27,7 @@ def make_runner(scenario, controller: str | None = None, duration: float | None 
         merged["duration_s"] = duration
     s = scenario if hasattr(scenario, "controller") and not merged else load_scenario(
         scenario if not hasattr(scenario, "controller") else _as_dict(scenario), merged)
-    return Runner(assemble(s))
+    return Runner(assemble(s), log_keep_s=log_keep_s)
 
 
 def simulate(scenario, controller=None, duration=None, seed=None, out: str | Path | None = None,

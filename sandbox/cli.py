@@ -13,6 +13,7 @@ from pathlib import Path
 from sandbox.errors import ConfigError
 
 EXIT_OK, EXIT_DIVERGED, EXIT_BAD_INPUT = 0, 1, 2
+DEFAULT_WEB_SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "paper_group_b.yaml"
 
 
 def _progress_bar(total: int, label: str):
@@ -140,7 +141,8 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--solvers", action="store_true", help="compare the constraint solvers (stretch, cost)")
     bench.set_defaults(func=cmd_bench)
     serve = sub.add_parser("serve", help="live-tuning web app (Viser): 3D scene, sliders, plots; prints its URL")
-    serve.add_argument("scenario", nargs="?", default="scenarios/paper_group_b.yaml")
+    serve.add_argument("scenario", nargs="?", default=str(DEFAULT_WEB_SCENARIO),
+                       help="scenario file (default: the paper's group B); its folder fills the scenario menu")
     serve.add_argument("--host", default="127.0.0.1", help="interface to bind (default 127.0.0.1: this machine only)")
     serve.add_argument("--port", type=int, default=8080, help="port (0: any free port; the URL printed is the real one)")
     serve.add_argument("--controller", help="controller name (default: the scenario's)")

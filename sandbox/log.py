@@ -35,10 +35,14 @@ class RunLog:
     Everything that reads the log (`channels`, `channel`, `last`, `rows`, `size`) sees the packed
     steps too. `record` is the general path (any rows, numpy or lists) and writes immediately."""
 
-    def __init__(self, layouts: dict[str, Layout], capacity: int, chunk: int = CHUNK_STEPS):
+    def __init__(self, layouts: dict[str, Layout], capacity: int, chunk: int = CHUNK_STEPS, keep: int | None = None):
+        """`keep`: hold only about the newest `keep` rows (between keep and 2 keep), so an open-ended
+        run (the web app's) has bounded memory; `dropped` counts the rows let go."""
         self.layouts = dict(layouts)
-        self.capacity = max(int(capacity), 1)
         self.chunk = max(int(chunk), 1)
+        self.keep = int(keep) if keep else None
+        self.capacity = max(int(capacity), 1) if not self.keep else min(max(int(capacity), 1), 2 * self.keep + self.chunk)
+        self.dropped = 0
         self._columns: dict[str, slice] = {}
         start = 0
         for g, lay in self.layouts.items():
@@ -77,6 +81,15 @@ class RunLog:
         for g, row in rows.items():
             self._table[k, self._columns[g]] = row
         self._stored = k + 1
+        self._trim()
+
+    def _trim(self) -> None:
+        """Shift the newest `keep` rows to the front once 2 keep are stored: O(1) per row on average."""
+        if self.keep and self._stored > 2 * self.keep:
+            drop = self._stored - self.keep
+            self._table[: self.keep] = self._table[drop: self._stored]
+            self._stored = self.keep
+            self.dropped += drop
 
     def _reserve(self, rows: int) -> None:
         if rows > self.capacity:
@@ -96,6 +109,7 @@ class RunLog:
         self._table[k: k + m] = np.frombuffer(b"".join(packed[:m]), dtype=np.float64).reshape(m, self.width)
         self._stored = k + m
         del packed[:m]  # exactly the rows copied (the log is meant for one thread at a time, as before)
+        self._trim()
 
     def _group(self, g: str) -> np.ndarray:
         """(size, group size) rows of one group."""

@@ -68,7 +68,10 @@ class RunResult:
 
 
 class Runner:
-    def __init__(self, assembly: Assembly, duration_s: float | None = None, log: bool = True):
+    def __init__(self, assembly: Assembly, duration_s: float | None = None, log: bool = True,
+                 log_keep_s: float | None = None):
+        """log_keep_s: keep only about the last that many simulated seconds in the log (at least
+        that, at most twice): bounded memory for open-ended runs such as the web app's."""
         self.a = assembly
         s = assembly.scenario
         self.control_dt = 1.0 / s.rates.control_hz
@@ -88,7 +91,8 @@ class Runner:
             "disturbance": Layout([("dist_payload_force", (3,)), ("dist_payload_moment", (3,)),
                                    ("dist_quad_force", (n, 3)), ("dist_quad_moment", (n, 3))]),
         }
-        self.log = RunLog(self.layouts, self.total_steps + 1) if log else None
+        keep = int(log_keep_s * s.rates.control_hz) if log_keep_s else None
+        self.log = RunLog(self.layouts, self.total_steps + 1, keep=keep) if log else None
         self._zeros = {"payload_force": [0.0] * 3, "payload_moment": [0.0] * 3,
                        "quad_force": [0.0] * (3 * n), "quad_moment": [0.0] * (3 * n)}
         self.timings = Timings()

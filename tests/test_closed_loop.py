@@ -72,3 +72,21 @@ def test_two_quadrotors_hold_a_hover():
     assert result.status.value == "completed"
     assert position_error_m(ch).max() < 0.01
     assert ch["tension"].min() > 0.0
+
+
+def test_log_window_keeps_the_newest_rows_with_bounded_memory():
+    """An open-ended run (the web app) keeps only a window of the log; the window is the newest rows."""
+    from sandbox.api import make_runner
+
+    full = make_runner(SCENARIOS / "hover.yaml", duration=3.0)
+    windowed = make_runner(SCENARIOS / "hover.yaml", duration=3.0, log_keep_s=0.5)
+    for runner in (full, windowed):
+        runner.run()
+        runner.a.plant.close()
+    keep = 250  # 0.5 s at 500 Hz
+    size = windowed.log.size
+    assert keep <= size <= 2 * keep
+    assert windowed.log.dropped + size == full.log.size == 1500
+    assert windowed.log._table.shape[0] <= 2 * keep + windowed.log.chunk  # memory is bounded
+    np.testing.assert_array_equal(windowed.log.channel("t"), full.log.channel("t")[-size:])
+    np.testing.assert_array_equal(windowed.log.channel("x0"), full.log.channel("x0")[-size:])

@@ -26,6 +26,7 @@ from web.settings import (DISTURBANCE_MAX, MASS_MIN_KG, SPEEDS, Settings, check_
                           scenario_files)
 
 WEB_DURATION_S = 3600.0  # the web run keeps going; the scenario's own duration is for `sandbox run`
+WEB_LOG_KEEP_S = 120.0  # the log keeps the last 2-4 simulated minutes: at most ~0.25 GB at 500 Hz
 FRAME_S = 1.0 / 60.0  # scene refresh period (at most this often; >= 30 Hz left under CPU contention)
 PLOT_S = 1.0 / 12.0
 STATUS_S = 0.2
@@ -73,7 +74,7 @@ class App:
         self.speed: float | None = 1.0
         self.message = ""
         self.mass_latency_s: deque = deque(maxlen=200)  # queue -> applied, for the report
-        self.runner = make_runner(scenario, controller, duration=self.duration)
+        self.runner = make_runner(scenario, controller, duration=self.duration, log_keep_s=WEB_LOG_KEEP_S)
         self.controller_name = self.runner.a.scenario.controller.name
         self.settings = Settings.from_runner(self.runner)
         self._rtf_window: deque = deque()
@@ -240,7 +241,8 @@ class App:
 
     def _rebuild(self, scenario_name: str, controller: str) -> Settings:
         try:
-            new = make_runner(self.scenarios[scenario_name], controller, duration=self.duration)
+            new = make_runner(self.scenarios[scenario_name], controller, duration=self.duration,
+                              log_keep_s=WEB_LOG_KEEP_S)
         except ConfigError as exc:
             self.message = f"could not build {scenario_name} [{controller}]: {exc}"
             return self.settings

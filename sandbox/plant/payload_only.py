@@ -15,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from sandbox.control import vec3 as v3
-from sandbox.plant.pybullet_plant import ORIGIN, SOLVERS, InitialState, PlantSpec
+from sandbox.plant.pybullet_plant import ORIGIN, SOLVERS, InitialState, PlantSpec, set_payload_mass
 from sandbox.plant.quiet import quiet_native_stdout
 from sandbox.state import QuadCommand, StateLists, SystemState, state_layout
 
@@ -51,13 +51,7 @@ class PayloadOnlyPlant:
         self._held = (ORIGIN, ORIGIN)
         self._tension = initial.tension.tolist()
 
-    def set_payload_mass(self, mass: float, inertia_diag=None) -> None:
-        if inertia_diag is None:
-            inertia_diag = np.asarray(self.payload_inertia) * (mass / self.payload_mass)
-        self.payload_mass = float(mass)
-        self.payload_inertia = np.asarray(inertia_diag, dtype=float)
-        pb.changeDynamics(self.payload, -1, mass=self.payload_mass, localInertiaDiagonal=list(self.payload_inertia),
-                          physicsClientId=self.client)
+    set_payload_mass = set_payload_mass
 
     def _cable_directions(self, R0) -> list:
         return [v3.mat_vec(R0, qb) for qb in self._q_body]

@@ -56,6 +56,18 @@ class InitialState:
     tension: np.ndarray  # (n,) rest tensions that hold this state still
 
 
+def set_payload_mass(plant, mass: float, inertia_diag: np.ndarray | None = None) -> None:
+    """Change a plant's true payload (the web slider uses this). Inertia scales with mass unless given.
+    Used as a method by both plants; they keep `payload`, `client`, `payload_mass`, `payload_inertia`."""
+    if inertia_diag is None:
+        inertia_diag = np.asarray(plant.payload_inertia) * (mass / plant.payload_mass)
+    plant.payload_mass = float(mass)
+    plant.payload_inertia = np.asarray(inertia_diag, dtype=float)
+    # Mass and inertia must be given together: inertia alone zeroes the mass (shared notes).
+    pb.changeDynamics(plant.payload, -1, mass=plant.payload_mass, localInertiaDiagonal=list(plant.payload_inertia),
+                      physicsClientId=plant.client)
+
+
 class PyBulletPlant:
     def __init__(self, spec: PlantSpec, initial: InitialState):
         self.spec = spec
@@ -155,15 +167,7 @@ class PyBulletPlant:
         self.payload_joints.append(j_payload)
         self.quad_joints.append(j_quad)
 
-    def set_payload_mass(self, mass: float, inertia_diag: np.ndarray | None = None) -> None:
-        """Change the plant's true payload (the web slider uses this). Inertia scales with mass unless given."""
-        if inertia_diag is None:
-            inertia_diag = np.asarray(self.payload_inertia) * (mass / self.payload_mass)
-        self.payload_mass = float(mass)
-        self.payload_inertia = np.asarray(inertia_diag, dtype=float)
-        # Mass and inertia must be given together: inertia alone zeroes the mass (shared notes).
-        pb.changeDynamics(self.payload, -1, mass=self.payload_mass, localInertiaDiagonal=list(self.payload_inertia),
-                          physicsClientId=self.client)
+    set_payload_mass = set_payload_mass  # shared with the payload-only plant
 
     # ----------------------------------------------------------------- actuation
     def hold(self, command: QuadCommand, R, R0, payload_force=None, payload_moment=None, quad_force=None,
