@@ -103,6 +103,8 @@ class Runner:
         # Where the divergence check finds x0 and each R_i[2][2] (b3 . e3) in the state row.
         state_slices = assembly.plant.layout.slices
         self._x0_cols = state_slices["x0"][0]
+        self._R0_cols = state_slices["R0"][0]
+        self.min_att_cos = math.cos(math.radians(s.divergence.max_attitude_error_deg))
         r_cols = state_slices["R"][0]
         self._tilt_cols = slice(r_cols.start + 8, r_cols.stop, 9)
         # The web app scales the scenario's disturbances live; 1.0 everywhere is the scenario itself.
@@ -207,6 +209,14 @@ class Runner:
         if error > self.max_err:
             return self._diverge(f"payload position error {error:.3f} m exceeds divergence.max_position_error_m "
                                  f"= {self.max_err} m")
+        # tr(R0d^T R0) = sum of elementwise products; the geodesic angle passes the bound when
+        # (tr - 1) / 2 < cos(bound): a payload turned over has not "completed" whatever its position.
+        R0 = row[self._R0_cols]
+        trace = sum(a * b for a, b in zip(R0, chain.from_iterable(ref.R)))
+        if (trace - 1.0) / 2.0 < self.min_att_cos:
+            angle = math.degrees(math.acos(max(-1.0, min(1.0, (trace - 1.0) / 2.0))))
+            return self._diverge(f"payload attitude error {angle:.1f} deg exceeds divergence.max_attitude_error_deg "
+                                 f"= {self.a.scenario.divergence.max_attitude_error_deg} deg")
         if min(row[self._tilt_cols]) < self.min_tilt_cos:  # b3 . e3 of each quadrotor
             tilt_cos = state.R[:, 2, 2]
             i = int(np.argmin(tilt_cos))

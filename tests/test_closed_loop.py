@@ -90,3 +90,11 @@ def test_log_window_keeps_the_newest_rows_with_bounded_memory():
     assert windowed.log._table.shape[0] <= 2 * keep + windowed.log.chunk  # memory is bounded
     np.testing.assert_array_equal(windowed.log.channel("t"), full.log.channel("t")[-size:])
     np.testing.assert_array_equal(windowed.log.channel("x0"), full.log.channel("x0")[-size:])
+
+
+def test_payload_turned_over_counts_as_diverged():
+    """Group C's 10 N m moment rolls the baseline's payload over on the payload-only plant (its
+    restoring moment is at most J0' kR0 = 2.5 N m): that run must not report "completed"."""
+    result, _ = simulate(SCENARIOS / "paper_group_c.yaml", controller="baseline", overrides={"plant.type": "payload_only"})
+    assert result.status.value == "diverged"
+    assert "attitude error" in result.reason and result.t_end > 5.0  # the moment starts at t = 5 s

@@ -63,10 +63,11 @@ class PlantConfig(Strict):
 
 
 class DivergenceConfig(Strict):
-    """A run stops as diverged on NaN, on a payload position error beyond the bound, or on a
-    quadrotor tilted past the angle."""
+    """A run stops as diverged on NaN, on a payload position or attitude error beyond its bound, or
+    on a quadrotor tilted past the angle."""
 
     max_position_error_m: PositiveFloat = 2.0
+    max_attitude_error_deg: Annotated[float, msgspec.Meta(gt=0, le=180)] = 90.0
     max_tilt_deg: Annotated[float, msgspec.Meta(gt=0, le=180)] = 90.0
 
 
