@@ -28,13 +28,16 @@ class AttitudeControl:
         self.dt = float(dt)
         self._R_c_prev: list = [None] * len(self.J)
 
-    def desired_rotation(self, u) -> tuple:
-        """R_c = [b1c, b2c, b3c] as 3 row tuples, with b3c along u."""
+    def desired_axes(self, u) -> tuple:
+        """b1c, b2c, b3c: the columns of R_c, with b3c along u and b1c toward the yaw direction."""
         b3 = v3.scale(1.0 / max(v3.norm(u), 1e-9), u)
         b2 = v3.cross(b3, self.b1d)
         b2 = v3.scale(1.0 / max(v3.norm(b2), 1e-9), b2)
-        b1 = v3.cross(b2, b3)
-        return tuple(zip(b1, b2, b3))  # rows of the matrix whose columns are b1, b2, b3
+        return v3.cross(b2, b3), b2, b3
+
+    def desired_rotation(self, u) -> tuple:
+        """R_c as 3 row tuples."""
+        return tuple(zip(*self.desired_axes(u)))
 
     @staticmethod
     def rotation_error(R, R_c) -> tuple:
@@ -43,19 +46,28 @@ class AttitudeControl:
 
     def control(self, i: int, u, R, Omega) -> tuple[float, tuple, tuple]:
         """Thrust f_i = u_i . R_i e3, moment M_i and attitude error e_Ri of quadrotor i."""
-        R_c = self.desired_rotation(u)
-        e_R = self.rotation_error(R, R_c)
+        b1, b2, b3 = self.desired_axes(u)
+        (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = R
+        c1, c2, c3 = (r00, r10, r20), (r01, r11, r21), (r02, r12, r22)  # columns of R
+        # (R_c^T R)_ij = b_i . c_j, so e_R = (b3.c2 - b2.c3, b1.c3 - b3.c1, b2.c1 - b1.c2) / 2 (rotation_error)
+        e_R = (0.5 * (v3.dot(b3, c2) - v3.dot(b2, c3)), 0.5 * (v3.dot(b1, c3) - v3.dot(b3, c1)),
+               0.5 * (v3.dot(b2, c1) - v3.dot(b1, c2)))
         J = self.J[i]
-        J_Om = (J[0] * Omega[0], J[1] * Omega[1], J[2] * Omega[2])
+        w0, w1, w2 = Omega
+        J_Om = (J[0] * w0, J[1] * w1, J[2] * w2)
         gyro = v3.cross(Omega, J_Om)
         e_Om = Omega  # Omega_c = 0 ...
         if self.rate_feedforward:
             # ... unless asked: R_c_dot = R_c [Omega_c]x, so Omega_c ~ vee(R_c_prev^T R_c) / dt, and
             # e_Omega = Omega - R^T R_c Omega_c (Lee 2010); its derivative term is left out (noisy).
+            R_c = tuple(zip(b1, b2, b3))
             prev, self._R_c_prev[i] = self._R_c_prev[i], R_c
             if prev is not None:
                 Om_c = v3.scale(1.0 / self.dt, v3.vee_antisym(v3.mat_t_mat(prev, R_c)))
                 e_Om = v3.sub(Omega, v3.mat_t_vec(R, v3.mat_vec(R_c, Om_c)))
-        moment = tuple(J[k] * (-self.kR[k] * e_R[k] - self.kOmega[k] * e_Om[k]) + gyro[k] for k in range(3))
-        thrust = u[0] * R[0][2] + u[1] * R[1][2] + u[2] * R[2][2]  # u . R e3 (third column)
+        kR, kW = self.kR, self.kOmega
+        moment = (J[0] * (-kR[0] * e_R[0] - kW[0] * e_Om[0]) + gyro[0],
+                  J[1] * (-kR[1] * e_R[1] - kW[1] * e_Om[1]) + gyro[1],
+                  J[2] * (-kR[2] * e_R[2] - kW[2] * e_Om[2]) + gyro[2])
+        thrust = u[0] * r02 + u[1] * r12 + u[2] * r22  # u . R e3 (third column)
         return thrust, moment, e_R
