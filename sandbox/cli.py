@@ -66,6 +66,13 @@ def cmd_plot(args) -> int:
 
 
 def cmd_bench(args) -> int:
+    if args.web:  # the web app lives in web/; loaded only here, as for `serve`
+        from web.bench import run_web_benchmark
+
+        figures = run_web_benchmark(duration=60.0 if args.duration is None else args.duration)
+        if args.json:
+            Path(args.json).write_text(json.dumps(figures, indent=2) + "\n")
+        return EXIT_OK
     from sandbox.bench import run_benchmark, solver_comparison
 
     if args.solvers:
@@ -74,7 +81,7 @@ def cmd_bench(args) -> int:
         if args.json:
             Path(args.json).write_text(json.dumps(rows, indent=2) + "\n")
         return EXIT_OK
-    figures = run_benchmark(duration=args.duration)
+    figures = run_benchmark(duration=10.0 if args.duration is None else args.duration)
     if args.json:
         Path(args.json).write_text(json.dumps(figures, indent=2) + "\n")
     return EXIT_OK
@@ -137,8 +144,11 @@ def build_parser() -> argparse.ArgumentParser:
     plot.set_defaults(func=cmd_plot)
     bench = sub.add_parser("bench", help="closed-loop vs bare-physics speed, with a time split")
     bench.add_argument("--json", help="also write the figures to this JSON file")
-    bench.add_argument("--duration", type=float, default=10.0, help="simulated seconds per measurement")
+    bench.add_argument("--duration", type=float, help="simulated seconds per measurement (default 10); with --web, "
+                       "wall seconds of the measured window (default 60)")
     bench.add_argument("--solvers", action="store_true", help="compare the constraint solvers (stretch, cost)")
+    bench.add_argument("--web", action="store_true", help="the web sandbox (group B, x1) with one headless Chromium "
+                       "page: real-time factor, scene updates per second, slider-to-plant latency")
     bench.set_defaults(func=cmd_bench)
     serve = sub.add_parser("serve", help="live-tuning web app (Viser): 3D scene, sliders, plots; prints its URL")
     serve.add_argument("scenario", nargs="?", default=str(DEFAULT_WEB_SCENARIO),

@@ -15,20 +15,13 @@ from pathlib import Path
 
 import pytest
 
+from web import browser
+
 REPO = Path(__file__).resolve().parents[1]
-CHROMIUM = "/usr/bin/chromium"
-CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking", "--disable-component-update",
-                 "--disable-quic", "--no-first-run", "--disable-sync"]
 
 
 def _require_browser():
-    missing = []
-    if not os.access(CHROMIUM, os.X_OK):
-        missing.append(f"{CHROMIUM} (apt-get install -y chromium)")
-    try:
-        import playwright.sync_api  # noqa: F401
-    except ImportError:
-        missing.append("the playwright python package (pip install playwright; no `playwright install` needed)")
+    missing = browser.missing()
     if missing:
         msg = "browser test needs " + " and ".join(missing)
         if os.environ.get("CI", "").lower() in ("true", "1", "yes"):
@@ -70,9 +63,7 @@ def test_mass_slider_in_a_real_browser_reaches_the_server(server, tmp_path):
 
     url, lines, output = server
     with sync_playwright() as pw:
-        ctx = pw.chromium.launch_persistent_context(str(tmp_path / "chromium-profile"), executable_path=CHROMIUM,
-                                                    headless=True, args=CHROMIUM_ARGS,
-                                                    viewport={"width": 1200, "height": 760})
+        ctx = browser.launch(pw, tmp_path / "chromium-profile")
         try:
             page = ctx.new_page()
             page.goto(url)
@@ -108,5 +99,6 @@ def test_mass_slider_in_a_real_browser_reaches_the_server(server, tmp_path):
         finally:
             ctx.close()
     assert shot.stat().st_size > 10_000
-    (REPO / "docs").mkdir(exist_ok=True)
-    shutil.copyfile(shot, REPO / "docs" / "screenshot.png")
+    # The README's picture is refreshed on request only: a test run must not edit the checkout.
+    if os.environ.get("SANDBOX_UPDATE_SCREENSHOT") == "1":
+        shutil.copyfile(shot, REPO / "docs" / "screenshot.png")
