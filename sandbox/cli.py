@@ -103,6 +103,19 @@ def cmd_compare(args) -> int:
     return EXIT_OK
 
 
+def cmd_sweep(args) -> int:
+    from sandbox.sweep import load_sweep, run_sweep
+
+    if args.workers is not None and args.workers < 1:
+        raise ConfigError("--workers", f"must be at least 1; got {args.workers}")
+    sweep = load_sweep(args.sweep)  # every generated scenario is validated before any run
+    done = run_sweep(sweep, args.out, workers=args.workers, resume=args.resume, scheduler=args.scheduler)
+    counts = ", ".join(f"{n} {status}" for status, n in sorted(done["statuses"].items()))
+    print(f"sweep {sweep.name}: {done['total']} runs ({done['ran']} run now, {done['skipped']} already done): {counts}")
+    print(f"results: {done['results']}" + (f", summary: {done['summary']}" if done["summary"] else ""))
+    return EXIT_OK
+
+
 def cmd_serve(args) -> int:
     # The web app lives in web/ (the simulation package never imports it); loaded only for `serve`.
     from web.app import serve
@@ -150,6 +163,14 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--web", action="store_true", help="the web sandbox (group B, x1) with one headless Chromium "
                        "page: real-time factor, scene updates per second, slider-to-plant latency")
     bench.set_defaults(func=cmd_bench)
+    sweep = sub.add_parser("sweep", help="a parameter sweep: the cartesian product of a sweep file's axes, "
+                           "one process per run; DIR/results.csv, DIR/runs/<run_id>/, DIR/summary.png")
+    sweep.add_argument("sweep", help="sweep file (docs/sweeps.md)")
+    sweep.add_argument("--out", required=True, help="output folder")
+    sweep.add_argument("--workers", type=int, help="local worker processes (default: all cores)")
+    sweep.add_argument("--resume", action="store_true", help="run only the runs DIR does not hold yet")
+    sweep.add_argument("--scheduler", metavar="tcp://HOST:8786", help="run on this dask.distributed scheduler")
+    sweep.set_defaults(func=cmd_sweep)
     serve = sub.add_parser("serve", help="live-tuning web app (Viser): 3D scene, sliders, plots; prints its URL")
     serve.add_argument("scenario", nargs="?", default=str(DEFAULT_WEB_SCENARIO),
                        help="scenario file (default: the paper's group B); its folder fills the scenario menu")

@@ -1,0 +1,134 @@
+"""The sweep file: msgspec-validated, expanded into the cartesian product of its axes.
+
+    base: scenarios/hover.yaml          # relative to the sweep file, else to the repository
+    duration_s: 2                       # optional override of the scenario's duration
+    axes:
+      - {field: payload.mass_kg, values: [1, 3, 5]}          # grid
+      - {field: seed, range: [0, 4]}                         # like Python's range: 0, 1, 2, 3
+      - {field: cables.length_m, uniform: [0.8, 1.2], samples: 3, seed: 7}   # random
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Annotated, Any
+
+import msgspec
+import numpy as np
+import yaml
+
+from sandbox.config.load import convert, load_scenario
+from sandbox.errors import ConfigError
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+class Axis(msgspec.Struct, forbid_unknown_fields=True, kw_only=True, frozen=True):
+    field: str
+    values: Annotated[list[Any], msgspec.Meta(min_length=1)] | None = None
+    range: Annotated[list[int], msgspec.Meta(min_length=2, max_length=3)] | None = None
+    uniform: tuple[float, float] | None = None
+    samples: Annotated[int, msgspec.Meta(ge=1)] | None = None
+    seed: Annotated[int, msgspec.Meta(ge=0)] = 0
+
+
+class SweepFile(msgspec.Struct, forbid_unknown_fields=True, kw_only=True, frozen=True):
+    base: str
+    axes: Annotated[list[Axis], msgspec.Meta(min_length=1)]
+    duration_s: Annotated[float, msgspec.Meta(gt=0, le=3600)] | None = None
+    name: str = "sweep"
+    description: str = ""
+
+
+@dataclass(frozen=True)
+class Run:
+    index: int
+    run_id: str
+    values: dict  # dotted field -> value, in axis order
+
+
+@dataclass(frozen=True)
+class Sweep:
+    name: str
+    base: Path
+    duration_s: float | None
+    fields: list[str]
+    runs: list[Run]
+
+    def overrides(self, run: Run) -> dict:
+        merged = {"duration_s": self.duration_s} if self.duration_s is not None else {}
+        merged.update(run.values)
+        return merged
+
+    def manifest(self) -> dict:
+        return {"name": self.name, "base": str(self.base), "duration_s": self.duration_s, "fields": self.fields,
+                "runs": [{"run_id": r.run_id, "values": r.values} for r in self.runs]}
+
+
+def axis_values(axis: Axis, where: str) -> list:
+    given = [k for k in ("values", "range", "uniform") if getattr(axis, k) is not None]
+    if len(given) != 1:
+        raise ConfigError(where, f"give exactly one of values, range, uniform; got {', '.join(given) or 'none'}")
+    if axis.samples is not None and axis.uniform is None:
+        raise ConfigError(f"{where}.samples", "only with uniform")
+    if axis.values is not None:
+        return list(axis.values)
+    if axis.range is not None:
+        values = list(range(*axis.range))
+        if not values:
+            raise ConfigError(f"{where}.range", f"range({', '.join(map(str, axis.range))}) is empty")
+        return values
+    lo, hi = axis.uniform
+    if not lo < hi:
+        raise ConfigError(f"{where}.uniform", f"needs lo < hi; got [{lo}, {hi}]")
+    if axis.samples is None:
+        raise ConfigError(f"{where}.samples", "required field is missing (with uniform)")
+    return [float(v) for v in np.random.default_rng(axis.seed).uniform(lo, hi, axis.samples)]
+
+
+def _resolve_base(base: str, sweep_dir: Path | None) -> Path:
+    candidates = [Path(base)] if Path(base).is_absolute() else [
+        *([sweep_dir / base] if sweep_dir else []), REPO / base, Path.cwd() / base]
+    for path in candidates:
+        if path.is_file():
+            return path.resolve()
+    raise ConfigError("base", f"scenario file not found: {base} (looked next to the sweep file and in the repository)")
+
+
+def load_sweep(source: str | Path | dict) -> Sweep:
+    """A sweep file path or mapping -> Sweep; every generated scenario is validated before returning."""
+    sweep_dir = None
+    if isinstance(source, dict):
+        data = source
+    else:
+        path = Path(source)
+        if not path.is_file():
+            raise ConfigError("sweep", f"file not found: {path}")
+        sweep_dir = path.resolve().parent
+        try:
+            data = yaml.safe_load(path.read_text()) or {}
+        except yaml.YAMLError as exc:
+            raise ConfigError(str(path), f"not valid YAML: {getattr(exc, 'problem', exc)}") from None
+    if not isinstance(data, dict):
+        raise ConfigError("sweep", f"the top level must be a mapping; got {type(data).__name__}")
+    spec = convert(data, SweepFile)
+    base = _resolve_base(spec.base, sweep_dir)
+    fields, grids = [], []
+    for i, axis in enumerate(spec.axes):
+        if axis.field in fields or axis.field == "duration_s" and spec.duration_s is not None:
+            raise ConfigError(f"axes[{i}].field", f"'{axis.field}' is swept twice")
+        fields.append(axis.field)
+        grids.append(axis_values(axis, f"axes[{i}]"))
+    combos = list(itertools.product(*grids))
+    width = max(4, len(str(len(combos) - 1)))
+    runs = [Run(k, f"r{k:0{width}d}", dict(zip(fields, combo))) for k, combo in enumerate(combos)]
+    sweep = Sweep(spec.name, base, spec.duration_s, fields, runs)
+    for run in runs:  # fail fast: every scenario is valid before any simulation starts
+        try:
+            load_scenario(base, sweep.overrides(run))
+        except ConfigError as exc:
+            raise ConfigError(exc.field, f"{exc.message} (sweep run {run.run_id}: "
+                              f"{', '.join(f'{k}={v!r}' for k, v in run.values.items())})") from None
+    return sweep
