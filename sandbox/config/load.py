@@ -23,26 +23,32 @@ _PATH = re.compile(r"\s*-\s*at\s*`\$(?P<path>[^`]*)`\s*$")
 def load_scenario(source: str | Path | dict, overrides: dict[str, Any] | None = None) -> Scenario:
     """`source` is a YAML file path or an already-parsed mapping; `overrides` maps dotted paths
     (e.g. "controller.name") to values applied before validation."""
-    if isinstance(source, dict):
-        data = source
-    else:
-        path = Path(source)
-        if not path.is_file():
-            raise ConfigError("scenario", f"file not found: {path}")
-        try:
-            data = yaml.safe_load(path.read_text()) or {}
-        except yaml.YAMLError as exc:
-            mark = getattr(exc, "problem_mark", None)
-            where = f" (line {mark.line + 1}, column {mark.column + 1})" if mark else ""
-            raise ConfigError(str(path), f"not valid YAML{where}: {getattr(exc, 'problem', exc)}") from None
-    if not isinstance(data, dict):
-        raise ConfigError("scenario", f"the top level must be a mapping of fields; got {type(data).__name__}")
+    data = read_yaml_mapping(source, "scenario")
     data = _deep_copy(data)
     for dotted, value in (overrides or {}).items():
         set_dotted(data, dotted, value)
     scenario = convert(data, Scenario)
     validate_consistency(scenario)
     return scenario
+
+
+def read_yaml_mapping(source: str | Path | dict, what: str) -> dict:
+    """A YAML file (or an already-parsed mapping) whose top level is a mapping; `what` names the
+    kind of file in errors ("scenario", "sweep")."""
+    if isinstance(source, dict):
+        return source
+    path = Path(source)
+    if not path.is_file():
+        raise ConfigError(what, f"file not found: {path}")
+    try:
+        data = yaml.safe_load(path.read_text()) or {}
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" (line {mark.line + 1}, column {mark.column + 1})" if mark else ""
+        raise ConfigError(str(path), f"not valid YAML{where}: {getattr(exc, 'problem', exc)}") from None
+    if not isinstance(data, dict):
+        raise ConfigError(what, f"the top level must be a mapping of fields; got {type(data).__name__}")
+    return data
 
 
 def convert(data: Any, typ: type) -> Any:

@@ -17,9 +17,8 @@ from typing import Annotated, Any
 
 import msgspec
 import numpy as np
-import yaml
 
-from sandbox.config.load import convert, load_scenario
+from sandbox.config.load import convert, load_scenario, read_yaml_mapping
 from sandbox.errors import ConfigError
 
 REPO = Path(__file__).resolve().parents[2]
@@ -99,20 +98,8 @@ def _resolve_base(base: str, sweep_dir: Path | None) -> Path:
 
 def load_sweep(source: str | Path | dict) -> Sweep:
     """A sweep file path or mapping -> Sweep; every generated scenario is validated before returning."""
-    sweep_dir = None
-    if isinstance(source, dict):
-        data = source
-    else:
-        path = Path(source)
-        if not path.is_file():
-            raise ConfigError("sweep", f"file not found: {path}")
-        sweep_dir = path.resolve().parent
-        try:
-            data = yaml.safe_load(path.read_text()) or {}
-        except yaml.YAMLError as exc:
-            raise ConfigError(str(path), f"not valid YAML: {getattr(exc, 'problem', exc)}") from None
-    if not isinstance(data, dict):
-        raise ConfigError("sweep", f"the top level must be a mapping; got {type(data).__name__}")
+    sweep_dir = None if isinstance(source, dict) else Path(source).resolve().parent
+    data = read_yaml_mapping(source, "sweep")
     spec = convert(data, SweepFile)
     base = _resolve_base(spec.base, sweep_dir)
     fields, grids = [], []
