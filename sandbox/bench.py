@@ -121,3 +121,48 @@ def solver_comparison(echo=print) -> list[dict]:
             echo(f"  {solver:8s} payload {mass:3.0f} kg: stretch max {rows[-1]['stretch_max_mm']:.2e} mm, "
                  f"pos rms {rows[-1]['pos_rms_m']:.4f} m, {physics_us:5.1f} us per physics step ({result.status.value})")
     return rows
+
+
+def scale_benchmark(duration: float = 5.0, sweep_runs: int = 6, sweep_duration: float = 10.0, echo=print) -> dict:
+    """How cost grows with the number of quadrotors, and how well a sweep uses the cores.
+
+    Closed-loop real-time factor of the circle scenario for n = 3, 6, 12; then the same sweep of
+    `sweep_runs` seeds run with 1 worker and with one worker per core (the same process-per-run
+    path `sandbox sweep` takes). Parallel efficiency = (t_1 / t_all) / cores."""
+    import os
+    import tempfile
+
+    from sandbox.sweep.execute import run_sweep
+    from sandbox.sweep.spec import load_sweep
+
+    figures: dict = {"closed_loop_rtf": {}, "wall_s_per_sim_s": {}}
+    for n in (3, 6, 12):
+        runner = make_runner(DEFAULT_SCENARIO, duration=duration, overrides={**RATES, "quadrotors.count": n})
+        result = runner.run()
+        runner.a.plant.close()
+        figures["closed_loop_rtf"][n] = result.realtime_factor
+        figures["wall_s_per_sim_s"][n] = 1.0 / result.realtime_factor
+        echo(f"  n = {n:2d}: closed loop {result.realtime_factor:5.2f} x real time ({result.status.value})")
+    cost = figures["wall_s_per_sim_s"]
+    figures["cost_growth_3_to_12"] = cost[12] / cost[3]  # linear growth would be 12 / 3 = 4
+    echo(f"  cost per simulated second, n = 12 vs n = 3: {figures['cost_growth_3_to_12']:.2f} x "
+         f"(linear would be 4.00; target: no faster than linear) "
+         f"{'met' if figures['cost_growth_3_to_12'] <= 4.0 else 'not met'}")
+
+    cores = os.cpu_count() or 1
+    sweep = load_sweep({"name": "bench_scale", "base": str(DEFAULT_SCENARIO), "duration_s": sweep_duration,
+                        "axes": [{"field": "seed", "range": [0, sweep_runs]}]})
+    walls = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        for workers in (1, cores):
+            start = time.perf_counter()
+            run_sweep(sweep, Path(tmp) / f"w{workers}", workers=workers, progress=False, plot=False)
+            walls[workers] = time.perf_counter() - start
+    efficiency = (walls[1] / walls[cores]) / cores
+    figures.update({"sweep_runs": sweep_runs, "cores": cores, "sweep_wall_s_1": walls[1],
+                    "sweep_wall_s_all": walls[cores], "sweep_runs_per_s_1": sweep_runs / walls[1],
+                    "sweep_runs_per_s_all": sweep_runs / walls[cores], "parallel_efficiency": efficiency})
+    echo(f"  sweep of {sweep_runs} runs x {sweep_duration:g} s: 1 worker {walls[1]:.1f} s, {cores} workers "
+         f"{walls[cores]:.1f} s -> parallel efficiency {efficiency:.2f} (target >= 0.85) "
+         f"{'met' if efficiency >= 0.85 else 'not met'}")
+    return figures

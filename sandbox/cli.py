@@ -73,8 +73,14 @@ def cmd_bench(args) -> int:
         if args.json:
             Path(args.json).write_text(json.dumps(figures, indent=2) + "\n")
         return EXIT_OK
-    from sandbox.bench import run_benchmark, solver_comparison
+    from sandbox.bench import run_benchmark, scale_benchmark, solver_comparison
 
+    if args.scale:
+        print("scale: circle scenario, 1000 Hz physics, 500 Hz control, logging on")
+        figures = scale_benchmark()
+        if args.json:
+            Path(args.json).write_text(json.dumps(figures, indent=2) + "\n")
+        return EXIT_OK
     if args.solvers:
         print("constraint solvers, circle scenario, 5 s closed loop, 1 kHz physics:")
         rows = solver_comparison()
@@ -159,6 +165,8 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--json", help="also write the figures to this JSON file")
     bench.add_argument("--duration", type=float, help="simulated seconds per measurement (default 10); with --web, "
                        "wall seconds of the measured window (default 60)")
+    bench.add_argument("--scale", action="store_true",
+                       help="real-time factor for n = 3, 6, 12 and sweep throughput on 1 core vs all cores")
     bench.add_argument("--solvers", action="store_true", help="compare the constraint solvers (stretch, cost)")
     bench.add_argument("--web", action="store_true", help="the web sandbox (group B, x1) with one headless Chromium "
                        "page: real-time factor, scene updates per second, slider-to-plant latency")
