@@ -70,24 +70,17 @@ def cmd_bench(args) -> int:
         from web.bench import run_web_benchmark
 
         figures = run_web_benchmark(duration=60.0 if args.duration is None else args.duration)
-        if args.json:
-            Path(args.json).write_text(json.dumps(figures, indent=2) + "\n")
-        return EXIT_OK
-    from sandbox.bench import run_benchmark, scale_benchmark, solver_comparison
+    else:
+        from sandbox.bench import run_benchmark, scale_benchmark, solver_comparison
 
-    if args.scale:
-        print("scale: circle scenario, 1000 Hz physics, 500 Hz control, logging on")
-        figures = scale_benchmark()
-        if args.json:
-            Path(args.json).write_text(json.dumps(figures, indent=2) + "\n")
-        return EXIT_OK
-    if args.solvers:
-        print("constraint solvers, circle scenario, 5 s closed loop, 1 kHz physics:")
-        rows = solver_comparison()
-        if args.json:
-            Path(args.json).write_text(json.dumps(rows, indent=2) + "\n")
-        return EXIT_OK
-    figures = run_benchmark(duration=10.0 if args.duration is None else args.duration)
+        if args.scale:
+            print("scale: circle scenario, 1000 Hz physics, 500 Hz control, logging on")
+            figures = scale_benchmark()
+        elif args.solvers:
+            print("constraint solvers, circle scenario, 5 s closed loop, 1 kHz physics:")
+            figures = solver_comparison()
+        else:
+            figures = run_benchmark(duration=10.0 if args.duration is None else args.duration)
     if args.json:
         Path(args.json).write_text(json.dumps(figures, indent=2) + "\n")
     return EXIT_OK

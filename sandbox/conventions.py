@@ -104,23 +104,6 @@ def rotation_angle(r_a: np.ndarray, r_b: np.ndarray) -> np.ndarray:
     return np.arctan2(sin, cos)
 
 
-def matrix_from_quat_xyzw(q: np.ndarray) -> np.ndarray:
-    """Rotation matrix from PyBullet's (x, y, z, w) quaternion(s)."""
-    q = np.asarray(q, dtype=float)
-    x, y, z, w = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
-    out = np.empty(q.shape[:-1] + (3, 3))
-    out[..., 0, 0] = 1 - 2 * (y * y + z * z)
-    out[..., 0, 1] = 2 * (x * y - z * w)
-    out[..., 0, 2] = 2 * (x * z + y * w)
-    out[..., 1, 0] = 2 * (x * y + z * w)
-    out[..., 1, 1] = 1 - 2 * (x * x + z * z)
-    out[..., 1, 2] = 2 * (y * z - x * w)
-    out[..., 2, 0] = 2 * (x * z - y * w)
-    out[..., 2, 1] = 2 * (y * z + x * w)
-    out[..., 2, 2] = 1 - 2 * (x * x + y * y)
-    return out
-
-
 def quat_xyzw_from_matrix(r: np.ndarray) -> np.ndarray:
     """PyBullet (x, y, z, w) quaternion of one rotation matrix (Shepperd's method, w >= 0)."""
     r = np.asarray(r, dtype=float)

@@ -87,7 +87,7 @@ def test_log_window_keeps_the_newest_rows_with_bounded_memory():
     size = windowed.log.size
     assert keep <= size <= 2 * keep
     assert windowed.log.dropped + size == full.log.size == 1500
-    assert windowed.log._table.shape[0] <= 2 * keep + windowed.log.chunk  # memory is bounded
+    assert windowed.log.capacity <= 2 * keep + windowed.log.chunk  # memory is bounded
     np.testing.assert_array_equal(windowed.log.channel("t"), full.log.channel("t")[-size:])
     np.testing.assert_array_equal(windowed.log.channel("x0"), full.log.channel("x0")[-size:])
 

@@ -97,7 +97,7 @@ class PyBulletPlant:
                         physicsClientId=c)
             for i in range(self.n)
         ]
-        self.rods, self.payload_joints, self.quad_joints = [], [], []
+        self.rods, self.payload_joints = [], []
         for i in range(self.n):
             self._add_cable(i, attach[i], quad_pos[i], init.q[i])
         bodies = [self.payload, *self.quads, *self.rods]
@@ -165,7 +165,6 @@ class PyBulletPlant:
             pb.changeConstraint(j, maxForce=1e7, physicsClientId=c)
         self.rods.append(rod)
         self.payload_joints.append(j_payload)
-        self.quad_joints.append(j_quad)
 
     set_payload_mass = set_payload_mass  # shared with the payload-only plant
 
