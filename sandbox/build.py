@@ -15,8 +15,9 @@ from sandbox.config.scenario import Scenario
 from sandbox.control.allocation import TensionAllocator
 from sandbox.control.geometric import ControllerModel
 from sandbox.control.registry import build_controller
-from sandbox.conventions import E3, cross
+from sandbox.conventions import E3, STANDARD_GRAVITY, cross
 from sandbox.disturbances import build_disturbances
+from sandbox.plant.analytic import AnalyticPlant
 from sandbox.plant.payload_only import PayloadOnlyPlant
 from sandbox.plant.pybullet_plant import InitialState, PlantSpec, PyBulletPlant
 from sandbox.plant.urdf_params import QuadrotorParams, read_quadrotor, resolve_urdf
@@ -48,10 +49,14 @@ def equilibrium(s: Scenario, quad: QuadrotorParams, rho: np.ndarray, x0: np.ndar
     rod = s.cables.rod_mass_kg
     n = rho.shape[0]
     allocator = TensionAllocator(rho, np.deg2rad(s.controller.allocation.cable_angle_deg))
-    mu = np.array(allocator.allocate(R0.tolist(), (s.payload.mass_kg + 0.5 * n * rod) * g * E3, np.zeros(3)))
-    tension = np.linalg.norm(mu, axis=1)
-    q = -mu / tension[:, None]
-    thrust_vec = (quad.mass + 0.5 * rod) * g * E3 - tension[:, None] * q  # f b3 = m g e3 - T q
+    # The directions come from the allocation at standard gravity, so that without gravity (g = 0)
+    # the cables still lie at the configured angle, taut at zero tension; tensions scale with g.
+    weight = (s.payload.mass_kg + 0.5 * n * rod) * STANDARD_GRAVITY * E3
+    mu = np.array(allocator.allocate(R0.tolist(), weight, np.zeros(3)))
+    q = -mu / np.linalg.norm(mu, axis=1)[:, None]
+    tension_std = np.linalg.norm(mu, axis=1)
+    tension = tension_std * (g / STANDARD_GRAVITY)
+    thrust_vec = (quad.mass + 0.5 * rod) * STANDARD_GRAVITY * E3 - tension_std[:, None] * q  # f b3 = m g e3 - T q
     b3 = thrust_vec / np.linalg.norm(thrust_vec, axis=1, keepdims=True)
     b2 = cross(b3, np.array([1.0, 0.0, 0.0]))
     b2 /= np.linalg.norm(b2, axis=1, keepdims=True)
@@ -77,8 +82,11 @@ def build_plant(s: Scenario, quad: QuadrotorParams, rho, lengths, x0, R0) -> PyB
         payload_inertia=np.array(s.payload.inertia_kgm2), quad_urdf=str(resolve_urdf(s.quadrotors.urdf, "quadrotors.urdf")), quad=quad,
         rho=rho, cable_length=lengths, rod_mass=s.cables.rod_mass_kg, physics_hz=s.rates.physics_hz,
         solver=s.plant.solver, solver_iterations=s.plant.solver_iterations, gravity=s.plant.gravity_mps2)
+    initial = equilibrium(s, quad, rho, x0, R0)
+    if s.plant.type == "analytic":
+        return AnalyticPlant(spec, initial, integrator=s.plant.integrator)
     plant_class = PayloadOnlyPlant if s.plant.type == "payload_only" else PyBulletPlant
-    return plant_class(spec, equilibrium(s, quad, rho, x0, R0))
+    return plant_class(spec, initial)
 
 
 def controller_model(s: Scenario, quad: QuadrotorParams, rho, lengths) -> ControllerModel:

@@ -102,6 +102,32 @@ def cmd_compare(args) -> int:
     return EXIT_OK
 
 
+def cmd_crosscheck(args) -> int:
+    from sandbox.crosscheck import crosscheck, write_plot
+
+    overrides = dict(_parse_set(item) for item in args.set or [])
+    figures, traces = crosscheck(args.scenario, open_loop_s=args.open_loop, closed_loop_s=args.duration,
+                                 overrides=overrides)
+    o, c = figures["open_loop"], figures["closed_loop"]
+    print(f"open loop, {o['duration_s']:.1f} s (payload moved {o['payload_travel_max_m'] * 1e3:.1f} mm, turned "
+          f"{o['payload_turn_max_deg']:.2f} deg): position difference max {o['pos_diff_max_m'] * 1e3:.3f} mm, "
+          f"attitude difference max {o['att_diff_max_deg']:.4f} deg")
+    print(f"closed loop, {c['duration_s']:.1f} s: position difference RMS {c['pos_diff_rms_m'] * 1e3:.3f} mm "
+          f"(max {c['pos_diff_max_m'] * 1e3:.3f}), attitude difference RMS {c['att_diff_rms_deg']:.4f} deg "
+          f"(max {c['att_diff_max_deg']:.4f})")
+    for name, run in c["runs"].items():
+        print(f"  {name:9s} {run['status']:9s} pos_rms {run['pos_rms_m']:.4f} m, att_rms {run['att_rms_deg']:.3f} deg, "
+              f"wall {run['wall_s']:.1f} s" + (f" ({run['reason']})" if run["reason"] else ""))
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    write_plot(traces, out / "crosscheck.png")
+    print(f"plot: {out / 'crosscheck.png'}")
+    if args.json:
+        Path(args.json).write_text(json.dumps(figures, indent=2) + "\n")
+    completed = all(run["status"] == "completed" for run in c["runs"].values())
+    return EXIT_OK if completed else EXIT_DIVERGED
+
+
 def cmd_sweep(args) -> int:
     from sandbox.sweep import load_sweep, run_sweep
 
@@ -119,7 +145,11 @@ def cmd_serve(args) -> int:
     # The web app lives in web/ (the simulation package never imports it); loaded only for `serve`.
     from web.app import serve
 
-    return serve(args.scenario, host=args.host, port=args.port, controller=args.controller, duration=args.duration)
+    overrides = dict(_parse_set(item) for item in args.set or [])
+    if args.plant:
+        overrides["plant.type"] = args.plant
+    return serve(args.scenario, host=args.host, port=args.port, controller=args.controller, duration=args.duration,
+                 overrides=overrides)
 
 
 def _parse_set(item: str) -> tuple[str, object]:
@@ -148,9 +178,19 @@ def build_parser() -> argparse.ArgumentParser:
     compare.add_argument("scenario")
     compare.add_argument("--controllers", default="baseline,adaptive_neuro", help="comma-separated names")
     compare.add_argument("--out", required=True, help="output folder; one subfolder per controller")
-    compare.add_argument("--plant", choices=["pybullet", "payload_only"], help="override plant.type")
+    compare.add_argument("--plant", choices=["pybullet", "payload_only", "analytic"], help="override plant.type")
     compare.add_argument("--set", action="append", metavar="FIELD=VALUE", help="override a scenario field")
     compare.set_defaults(func=cmd_compare)
+    check = sub.add_parser("crosscheck", help="the PyBullet plant against the analytic plant: open loop from "
+                           "equilibrium and closed loop on the scenario")
+    check.add_argument("scenario")
+    check.add_argument("--json", help="also write the differences to this JSON file")
+    check.add_argument("--out", default="runs/crosscheck", help="folder for crosscheck.png (default runs/crosscheck)")
+    check.add_argument("--open-loop", type=float, default=1.0, help="open-loop seconds (default 1)")
+    check.add_argument("--duration", type=float, help="closed-loop seconds (default: the scenario's)")
+    check.add_argument("--set", action="append", metavar="FIELD=VALUE", help="override a scenario field")
+    check.set_defaults(func=cmd_crosscheck)
+
     plot = sub.add_parser("plot", help="write PNG figures of a finished run")
     plot.add_argument("run_dir")
     plot.set_defaults(func=cmd_plot)
@@ -179,6 +219,8 @@ def build_parser() -> argparse.ArgumentParser:
     serve.add_argument("--port", type=int, default=8080, help="port (0: any free port; the URL printed is the real one)")
     serve.add_argument("--controller", help="controller name (default: the scenario's)")
     serve.add_argument("--duration", type=float, default=3600.0, help="simulated seconds before the run ends")
+    serve.add_argument("--plant", choices=["pybullet", "payload_only", "analytic"], help="override plant.type")
+    serve.add_argument("--set", action="append", metavar="FIELD=VALUE", help="override a scenario field")
     serve.set_defaults(func=cmd_serve)
     return parser
 

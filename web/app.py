@@ -55,8 +55,11 @@ class AppState:
 class App:
     def __init__(self, scenario: str | Path = REPO / "scenarios" / "paper_group_b.yaml", controller: str | None = None,
                  host: str = "127.0.0.1", port: int = 8080, duration: float = WEB_DURATION_S, server: bool = True,
-                 runs_dir: str | Path = "runs"):
+                 runs_dir: str | Path = "runs", overrides: dict | None = None):
+        """overrides: dotted scenario fields applied to every scenario the app builds (for
+        example {"plant.type": "analytic"}), so a scenario switch keeps the chosen plant."""
         scenario = Path(scenario)
+        self.overrides = dict(overrides or {})
         self.scenarios = scenario_files(scenario.parent)
         self.scenarios.setdefault(scenario.stem, scenario)
         self.scenario_name = scenario.stem
@@ -74,7 +77,8 @@ class App:
         self.speed: float | None = 1.0
         self.message = ""
         self.mass_latency_s: deque = deque(maxlen=200)  # queue -> applied, for the report
-        self.runner = make_runner(scenario, controller, duration=self.duration, log_keep_s=WEB_LOG_KEEP_S)
+        self.runner = make_runner(scenario, controller, duration=self.duration, overrides=self.overrides,
+                                  log_keep_s=WEB_LOG_KEEP_S)
         self.controller_name = self.runner.a.scenario.controller.name
         self.settings = Settings.from_runner(self.runner)
         self._rtf_window: deque = deque()
@@ -242,7 +246,7 @@ class App:
     def _rebuild(self, scenario_name: str, controller: str) -> Settings:
         try:
             new = make_runner(self.scenarios[scenario_name], controller, duration=self.duration,
-                              log_keep_s=WEB_LOG_KEEP_S)
+                              overrides=self.overrides, log_keep_s=WEB_LOG_KEEP_S)
         except ConfigError as exc:
             self.message = f"could not build {scenario_name} [{controller}]: {exc}"
             return self.settings
@@ -404,7 +408,7 @@ class App:
 
 
 def serve(scenario, host: str = "127.0.0.1", port: int = 8080, controller: str | None = None,
-          duration: float = WEB_DURATION_S) -> int:
+          duration: float = WEB_DURATION_S, overrides: dict | None = None) -> int:
     """`sandbox serve`: run until Ctrl-C. Prints the URL (first line, flushed) for people and tests."""
     if not Path(scenario).exists() and (REPO / scenario).exists():  # the default, from another folder
         scenario = REPO / scenario
@@ -414,7 +418,7 @@ def serve(scenario, host: str = "127.0.0.1", port: int = 8080, controller: str |
         raise KeyboardInterrupt
 
     signal.signal(signal.SIGTERM, _terminate)  # `kill` stops it as cleanly as Ctrl-C
-    app = App(scenario, controller=controller, host=host, port=port, duration=duration).start()
+    app = App(scenario, controller=controller, host=host, port=port, duration=duration, overrides=overrides).start()
     print(f"sandbox serve: {app.url}  ({app.scenario_name}, {app.controller_name}; Ctrl-C to stop)", flush=True)
     try:
         last_mass = None

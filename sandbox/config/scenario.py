@@ -50,13 +50,25 @@ class CablesConfig(Strict):
     attachment_radius_m: PositiveFloat = 0.5
     attachment_height_m: float = 0.1
     rod_mass_kg: Annotated[float, msgspec.Meta(gt=0, le=1)] = 0.01
+    # `rod`: a rigid rod, taut or in compression (what Lee 2018 and the paper assume). `slack`: a
+    # cable that can go slack but not stretch, two light links on a prismatic joint whose upper
+    # limit is the cable length (docs/plant.md). PyBullet plant only.
+    model: Literal["rod", "slack"] = "rod"
+    # Breaking tension per cable (one value for all, or one per cable); None: unbreakable.
+    max_tension_N: PositiveFloat | list[PositiveFloat] | None = None
+    # What a broken cable does to the run: `continue` logs the event and goes on, `stop` ends the
+    # run with status "stopped".
+    on_break: Literal["continue", "stop"] = "continue"
 
 
 class PlantConfig(Strict):
     """`pybullet`: quadrotors, rod cables and payload. `payload_only`: the payload alone, driven
-    directly by F_d and M_d (it isolates the first level; sandbox/plant/payload_only.py)."""
+    directly by F_d and M_d (it isolates the first level; sandbox/plant/payload_only.py).
+    `analytic`: Lee 2018's equations of motion on massless inextensible cables, integrated by the
+    fixed-step `integrator` at physics_hz (sandbox/plant/analytic.py)."""
 
-    type: Literal["pybullet", "payload_only"] = "pybullet"
+    type: Literal["pybullet", "payload_only", "analytic"] = "pybullet"
+    integrator: Literal["rk4", "ode3"] = "rk4"
     solver: Literal["dantzig", "pgs"] = "dantzig"
     solver_iterations: Annotated[int, msgspec.Meta(ge=1, le=1000)] = 50
     gravity_mps2: NonNegativeFloat = 9.81
@@ -95,6 +107,15 @@ def validate_consistency(s: Scenario) -> None:
     if isinstance(s.cables.length_m, list) and len(s.cables.length_m) != n:
         raise ConfigError("cables.length_m", f"needs one value or {n} values (quadrotors.count); "
                           f"got {len(s.cables.length_m)}")
+    if isinstance(s.cables.max_tension_N, list) and len(s.cables.max_tension_N) != n:
+        raise ConfigError("cables.max_tension_N", f"needs one value or {n} values (quadrotors.count); "
+                          f"got {len(s.cables.max_tension_N)}")
+    if s.plant.type != "pybullet" and s.cables.model != "rod":
+        raise ConfigError("cables.model", f"'{s.cables.model}' needs plant.type 'pybullet'; plant.type "
+                          f"'{s.plant.type}' models taut cables only (allowed here: 'rod')")
+    if s.plant.type != "pybullet" and s.cables.max_tension_N is not None:
+        raise ConfigError("cables.max_tension_N", f"breaking cables need plant.type 'pybullet'; plant.type "
+                          f"'{s.plant.type}' has unbreakable cables (allowed here: null)")
     points = s.cables.attachment_points_m
     if points is not None and len(points) != n:
         raise ConfigError("cables.attachment_points_m", f"needs {n} points (quadrotors.count); got {len(points)}")

@@ -1,0 +1,144 @@
+"""Cross-check of the PyBullet plant against the analytic plant (Lee 2018's equations of motion).
+
+Two cases, both built from one scenario so that the plants share every parameter:
+
+- open loop: from equilibrium, both plants are held the same wrench schedule for `open_loop_s`:
+  each quadrotor's rest thrust with a +-10 % sinusoid (a different phase per quadrotor), small
+  body moments, and the scenario's disturbances. The excitation is chosen to move and turn the
+  payload by centimetres and degrees in a second, so a difference of millimetres means something;
+  the report gives the payload's travel and turn next to the differences.
+- closed loop: the scenario's controller runs the scenario on each plant (same seed, so the same
+  disturbances), and the payload trajectories are compared step by step. Each plant is in its own
+  loop: replaying one plant's commands open loop into the other would compare an unstable
+  system's drift, not the plants.
+
+The differences are between the payloads' centres of mass (m) and their attitudes (geodesic angle).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from sandbox.build import assemble
+from sandbox.config.load import load_scenario
+from sandbox.conventions import rotation_angle
+from sandbox.runner import Runner
+from sandbox.state import QuadCommand
+
+THRUST_SWING = 0.10  # fraction of the rest thrust
+MOMENT_SWING_NM = (0.02, 0.02, 0.01)  # body-moment amplitude per axis
+EXCITATION_HZ = 1.0
+
+
+@dataclass
+class Traces:
+    t: np.ndarray
+    x0: dict  # plant name -> (K, 3)
+    R0: dict  # plant name -> (K, 3, 3)
+
+    def differences(self) -> tuple[np.ndarray, np.ndarray]:
+        pos = np.linalg.norm(self.x0["pybullet"] - self.x0["analytic"], axis=1)
+        att = np.rad2deg(rotation_angle(self.R0["pybullet"], self.R0["analytic"]))
+        return pos, att
+
+
+def _scenario_for(scenario, plant_type: str, overrides: dict | None):
+    merged = {**(overrides or {}), "plant.type": plant_type}
+    return load_scenario(scenario, merged)
+
+
+def open_loop(scenario, duration_s: float = 1.0, overrides: dict | None = None) -> tuple[dict, Traces]:
+    assemblies = {name: assemble(_scenario_for(scenario, name, overrides)) for name in ("pybullet", "analytic")}
+    s = assemblies["pybullet"].scenario
+    n, control_dt = s.quadrotors.count, 1.0 / s.rates.control_hz
+    substeps = s.rates.physics_hz // s.rates.control_hz
+    steps = int(round(duration_s * s.rates.control_hz))
+    times = np.arange(steps + 1) * control_dt
+    rest = np.array(assemblies["analytic"].plant.thrust)  # both plants hold the same rest state
+    phase = 2.0 * np.pi * np.arange(n) / n
+    wt = 2.0 * np.pi * EXCITATION_HZ * times[:, None] + phase
+    thrust = rest * (1.0 + THRUST_SWING * np.sin(wt))
+    moment = np.asarray(MOMENT_SWING_NM) * np.stack([np.sin(wt), np.cos(wt), np.sin(2.0 * wt)], axis=2)
+    dist = assemblies["pybullet"].disturbances.sample(times)
+    active = assemblies["pybullet"].disturbances.active
+    x0 = {name: np.zeros((steps + 1, 3)) for name in assemblies}
+    R0 = {name: np.zeros((steps + 1, 3, 3)) for name in assemblies}
+    for k in range(steps + 1):
+        for name, a in assemblies.items():
+            state = a.plant.read_state()
+            x0[name][k], R0[name][k] = state.x0, state.R0
+            if k == steps:
+                continue
+            lists = state.lists()
+            command = QuadCommand(thrust=thrust[k].tolist(), moment=[tuple(m) for m in moment[k].tolist()])
+            pick = lambda channel: getattr(dist, channel)[k].tolist() if getattr(active, channel) else None  # noqa: E731
+            a.plant.hold(command, lists.R, lists.R0, pick("payload_force"), pick("payload_moment"),
+                         pick("quad_force"), pick("quad_moment"))
+            a.plant.step(substeps)
+    for a in assemblies.values():
+        a.plant.close()
+    traces = Traces(times, x0, R0)
+    pos, att = traces.differences()
+    travel = np.linalg.norm(x0["pybullet"] - x0["pybullet"][0], axis=1)
+    turn = np.rad2deg(rotation_angle(R0["pybullet"][:1], R0["pybullet"]))
+    figures = {"duration_s": duration_s, "pos_diff_max_m": float(pos.max()), "att_diff_max_deg": float(att.max()),
+               "payload_travel_max_m": float(travel.max()), "payload_turn_max_deg": float(turn.max())}
+    return figures, traces
+
+
+def closed_loop(scenario, duration_s: float | None = None, overrides: dict | None = None) -> tuple[dict, Traces]:
+    logs, statuses = {}, {}
+    for name in ("pybullet", "analytic"):
+        s = _scenario_for(scenario, name, overrides)
+        runner = Runner(assemble(s), duration_s=duration_s)
+        try:
+            result = runner.run()
+        finally:
+            runner.a.plant.close()
+        logs[name] = runner.log.channels()
+        statuses[name] = {"status": result.status.value, "reason": result.reason, "t_end": result.t_end,
+                          "pos_rms_m": result.metrics.get("pos_rms_m"), "att_rms_deg": result.metrics.get("att_rms_deg"),
+                          "wall_s": result.wall_s}
+    k = min(len(logs[name]["t"]) for name in logs)  # a diverged run is compared up to where it stopped
+    traces = Traces(logs["pybullet"]["t"][:k], {name: logs[name]["x0"][:k] for name in logs},
+                    {name: logs[name]["R0"][:k] for name in logs})
+    pos, att = traces.differences()
+    rms = lambda v: float(np.sqrt(np.mean(v**2)))  # noqa: E731
+    figures = {"duration_s": float(traces.t[-1]), "pos_diff_rms_m": rms(pos), "pos_diff_max_m": float(pos.max()),
+               "att_diff_rms_deg": rms(att), "att_diff_max_deg": float(att.max()), "runs": statuses}
+    return figures, traces
+
+
+def crosscheck(scenario, open_loop_s: float = 1.0, closed_loop_s: float | None = None,
+               overrides: dict | None = None) -> tuple[dict, dict[str, Traces]]:
+    open_figures, open_traces = open_loop(scenario, open_loop_s, overrides)
+    closed_figures, closed_traces = closed_loop(scenario, closed_loop_s, overrides)
+    return {"open_loop": open_figures, "closed_loop": closed_figures}, {"open_loop": open_traces,
+                                                                       "closed_loop": closed_traces}
+
+
+def write_plot(traces: dict[str, Traces], path) -> None:
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(9.0, 6.0), dpi=110)
+    FigureCanvasAgg(fig)
+    axes = fig.subplots(2, 2, squeeze=False)
+    for column, (case, tr) in enumerate(traces.items()):
+        pos, att = tr.differences()
+        top, bottom = axes[0][column], axes[1][column]
+        for name, style in (("pybullet", "-"), ("analytic", "--")):
+            for j, axis in enumerate("xyz"):  # displacement from the start, so centimetres show
+                top.plot(tr.t, (tr.x0[name][:, j] - tr.x0[name][0, j]) * 1e3, style, color=f"C{j}", lw=1.0,
+                         label=f"{axis}0 {name}" if column == 0 else None)
+        top.set_title(f"{case.replace('_', ' ')}: payload displacement")
+        top.set_ylabel("mm")
+        bottom.plot(tr.t, pos * 1e3, color="C3", lw=1.0, label="position difference (mm)")
+        bottom.plot(tr.t, att, color="C4", lw=1.0, label="attitude difference (deg)")
+        bottom.set_xlabel("t (s)")
+        bottom.legend(fontsize=8)
+    axes[0][0].legend(fontsize=7, ncol=2)
+    fig.suptitle("PyBullet plant (solid) against the analytic plant (dashed)", fontsize=10)
+    fig.savefig(path)

@@ -1,0 +1,237 @@
+"""The analytic plant: Lee 2018's equations of motion, integrated by a fixed-step Runge-Kutta method.
+
+n quadrotors carry a rigid payload on massless, inextensible cables: the paper's Eq. 1 without
+the phi terms. The state is the payload (x0, v0, R0, Omega0), each cable direction and angular
+velocity (q_i, omega_i with omega_i . q_i = 0) and each quadrotor's attitude (R_i, Omega_i); the
+quadrotor positions follow from the constraint x_i = x0 + R0 rho_i - l_i q_i, so the cables can
+neither stretch nor go slack. It has the PyBullet plant's interface (hold, step, read_state,
+set_payload_mass), so every scenario, controller and the web app run on it unchanged, and
+`sandbox crosscheck` can compare the two plants on the same wrenches.
+
+Derivation, written so that each line can be checked against Newton's laws (ENU, e3 up; the
+same result as Lee 2018's reduced equations and the paper's Eq. 1). Cable i pulls quadrotor i
+with T_i q_i and the payload with -T_i q_i:
+
+    m_i x_i''        = u_i - m_i g e3 + T_i q_i,      u_i = R_i (f_i e3 + R_i^T Delta_xi)
+    M x0''           = -M g e3 - sum T_i q_i + Delta_x0
+    J Omega0' + Omega0 x J Omega0 = -sum T_i s_i + M0,   s_i = rho_i x R0^T q_i
+
+With x_i'' = x0'' + R0 (Omega0'^ + Omega0^2) rho_i - l_i q_i'' and q_i . q_i'' = -|omega_i|^2, the
+component along q_i gives the tension as an affine function of the payload accelerations,
+
+    T_i = m_i q_i . x0'' + m_i s_i . Omega0' + k_i,
+    k_i = m_i q_i . (g e3 + R0 Omega0^2 rho_i) + m_i l_i |omega_i|^2 - q_i . u_i,
+
+so the payload's accelerations solve one symmetric positive-definite 6x6 system
+(diag(M I, J) + G^T diag(m) G) [x0''; Omega0'] = [-M g e3 + Delta_x0; M0 - Omega0 x J Omega0] - G^T k
+with the rows G_i = [q_i, s_i]. The component normal to q_i gives the cable's angular acceleration
+omega_i' = q_i x (a_i - u_i / m_i) / l_i with a_i = x0'' + g e3 + R0 (Omega0'^ + Omega0^2) rho_i
+(the paper's Eq. 1 and a_i in Eq. 2).
+
+The PyBullet cables are rods of mass m_r, so that the two plants can be compared, half of each
+rod is lumped into its quadrotor and half into the payload as a point mass at rho_i (exact for
+the translation of the rod's ends; the rod's own m_r l^2 / 12 about its middle is neglected). The
+payload is then a composite body whose centre of mass sits c from the payload's; x0 is reported
+at the payload's own centre of mass, as the PyBullet plant does.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from sandbox.conventions import E3, cross
+from sandbox.plant.integrators import INTEGRATORS
+from sandbox.plant.pybullet_plant import InitialState, PlantSpec
+from sandbox.state import QuadCommand, StateLists, SystemState, state_layout
+
+
+class AnalyticPlant:
+    def __init__(self, spec: PlantSpec, initial: InitialState, integrator: str = "rk4"):
+        self.spec = spec
+        self.n = n = spec.rho.shape[0]
+        self.dt = 1.0 / spec.physics_hz
+        self.t = 0.0
+        self.layout = state_layout(n)
+        self._step = INTEGRATORS[integrator]
+        self.g = spec.gravity
+        self.length = np.asarray(spec.cable_length, dtype=float)
+        self._point_mass = 0.5 * spec.rod_mass  # the payload-side half of each rod
+        self.quad_mass = np.full(n, spec.quad.mass + 0.5 * spec.rod_mass)  # each quadrotor carries half its rod
+        self.quad_inertia = np.tile(np.asarray(spec.quad.inertia_diag, dtype=float), (n, 1))
+        self._f_lo, self._f_hi = spec.quad.thrust_min, spec.quad.thrust_max
+        self._m_hi = np.asarray(spec.quad.moment_max, dtype=float)
+        # Flat state y. The n + 1 attitudes (payload first) and body rates are stacked, so that one
+        # numpy call serves all bodies: on this machine the count of calls, not their size, costs.
+        sizes = [("xc", 3), ("vc", 3), ("q", 3 * n), ("omega", 3 * n), ("R", 9 * (n + 1)), ("Omega", 3 * (n + 1))]
+        self._slices, start = {}, 0
+        for name, size in sizes:
+            self._slices[name] = slice(start, start + size)
+            start += size
+        self._set_composite(spec.payload_mass, np.asarray(spec.payload_inertia, dtype=float))
+        y = np.zeros(start)
+        R0 = np.asarray(initial.R0, dtype=float)
+        y[self._slices["xc"]] = initial.x0 + R0 @ self._c
+        y[self._slices["q"]] = np.asarray(initial.q, dtype=float).ravel()
+        y[self._slices["R"]] = np.concatenate([R0[None], np.asarray(initial.R, dtype=float)]).ravel()
+        self.y = y
+        # Held inputs, in body frames: quadrotor force (thrust + disturbance) and moment, payload
+        # force (at its own centre of mass) and moment about the composite centre of mass.
+        self._quad_force_b = np.zeros((n, 3))
+        self._quad_force_b[:, 2] = self._rest_thrust(initial)
+        self._quad_moment_b = np.zeros((n, 3))
+        self._payload_force_b = np.zeros(3)
+        self._payload_moment_b = np.zeros(3)
+        self.thrust = self._quad_force_b[:, 2].tolist()
+        self.moment = [(0.0, 0.0, 0.0)] * n
+
+    # ----------------------------------------------------------------- the payload as a composite body
+    def _set_composite(self, mass: float, inertia_diag: np.ndarray) -> None:
+        """Payload plus the payload-side half of every rod, as point masses at rho_i."""
+        rho = np.asarray(self.spec.rho, dtype=float)
+        point = self._point_mass
+        total = mass + point * self.n
+        c = point * rho.sum(axis=0) / total  # composite centre of mass, payload frame
+        r = rho - c
+        eye = np.eye(3)
+        J = np.diag(inertia_diag) + mass * (c @ c * eye - np.outer(c, c))  # parallel axis theorem
+        J = J + point * ((r * r).sum() * eye - r.T @ r)
+        self.payload_mass, self.payload_inertia = float(mass), np.asarray(inertia_diag, dtype=float)
+        self._M, self._J, self._c, self._rho_c = total, J, c, r
+        self._A_bodies = np.zeros((6, 6))  # diag(M I, J): the bodies' part of the 6x6 system
+        self._A_bodies[:3, :3] = total * eye
+        self._A_bodies[3:, 3:] = J
+        self._gravity_force = -total * self.g * E3
+
+    def set_payload_mass(self, mass: float, inertia_diag: np.ndarray | None = None) -> None:
+        """Change the true payload (the web slider); inertia scales with mass unless given. The
+        payload body keeps its pose and velocity; only the composite centre of mass moves."""
+        if inertia_diag is None:
+            inertia_diag = self.payload_inertia * (mass / self.payload_mass)
+        x0, v0 = self._payload_point_state()
+        self._set_composite(mass, np.asarray(inertia_diag, dtype=float))
+        R0, Omega0 = self._R()[0], self._Omega()[0]
+        self.y[self._slices["xc"]] = x0 + R0 @ self._c
+        self.y[self._slices["vc"]] = v0 + R0 @ cross(Omega0, self._c)
+        self._hold_payload_moment()
+
+    def _R(self, y=None) -> np.ndarray:
+        return (self.y if y is None else y)[self._slices["R"]].reshape(self.n + 1, 3, 3)
+
+    def _Omega(self, y=None) -> np.ndarray:
+        return (self.y if y is None else y)[self._slices["Omega"]].reshape(self.n + 1, 3)
+
+    def _payload_point_state(self):
+        R0, Omega0 = self._R()[0], self._Omega()[0]
+        return (self.y[self._slices["xc"]] - R0 @ self._c,
+                self.y[self._slices["vc"]] - R0 @ cross(Omega0, self._c))
+
+    def _rest_thrust(self, init: InitialState) -> np.ndarray:
+        """The thrust that holds the rest state (as the PyBullet plant's priming step uses)."""
+        weight = self.quad_mass[:, None] * self.g * E3
+        return np.linalg.norm(weight - init.tension[:, None] * np.asarray(init.q), axis=1)
+
+    # ----------------------------------------------------------------- dynamics
+    def _accelerations(self, y: np.ndarray):
+        """x_c'', Omega0', the cable tensions T_i, each omega_i' and a_i, at state y with the held inputs."""
+        n, sl = self.n, self._slices
+        q, omega = y[sl["q"]].reshape(n, 3), y[sl["omega"]].reshape(n, 3)
+        R_all, Omega_all = self._R(y), self._Omega(y)
+        R0, Omega0 = R_all[0], Omega_all[0]
+        m, g, rho, length = self.quad_mass, self.g, self._rho_c, self.length
+        u = (R_all[1:] @ self._quad_force_b[:, :, None])[:, :, 0]  # u_i + Delta_xi, world
+        q_body = q @ R0  # rows R0^T q_i
+        s = cross(rho, q_body)  # s_i = rho_i x R0^T q_i
+        # [Omega0]x^2 rho_i = Omega0 (Omega0 . rho_i) - rho_i |Omega0|^2, payload frame
+        centripetal_b = np.outer(rho @ Omega0, Omega0) - rho * (Omega0 @ Omega0)
+        k = m * (g * q[:, 2] + (q_body * centripetal_b).sum(1) + length * (omega * omega).sum(1)) - (q * u).sum(1)
+        G = np.concatenate([q, s], axis=1)  # (n, 6) rows [q_i, s_i]
+        A = (G.T * m) @ G + self._A_bodies
+        rhs = np.concatenate([R0 @ self._payload_force_b + self._gravity_force,
+                              self._payload_moment_b - cross(Omega0, self._J @ Omega0)]) - G.T @ k
+        acc = np.linalg.solve(A, rhs)
+        tension = m * (G @ acc) + k
+        # a_i (Eq. 2) = x0'' + g e3 + R0 ([Omega0']x + [Omega0]x^2) rho_i
+        a = acc[:3] + (cross(acc[3:], rho) + centripetal_b) @ R0.T
+        a[:, 2] += g
+        omega_dot = cross(q, a - u / m[:, None]) / length[:, None]  # Eq. 1
+        return acc, tension, omega_dot, a
+
+    def _derivative(self, y: np.ndarray) -> np.ndarray:
+        n, sl = self.n, self._slices
+        q, omega = y[sl["q"]].reshape(n, 3), y[sl["omega"]].reshape(n, 3)
+        R_all, Omega_all = self._R(y), self._Omega(y)
+        acc, _, omega_dot, _ = self._accelerations(y)
+        J = self.quad_inertia
+        Omega = Omega_all[1:]
+        Omega_dot = (self._quad_moment_b - cross(Omega, J * Omega)) / J  # Eq. 1, diagonal J_i
+        # R' = R [Omega]x: row k of it is r_k x Omega, for the payload and every quadrotor at once
+        R_dot = cross(R_all, Omega_all[:, None, :])
+        return np.concatenate([y[sl["vc"]], acc[:3], cross(omega, q).ravel(), omega_dot.ravel(), R_dot.ravel(),
+                               acc[3:], Omega_dot.ravel()])  # q_i' = omega_i x q_i
+
+    def _project(self, y: np.ndarray) -> None:
+        """Back onto the manifold after a step: unit q_i, omega_i normal to q_i, orthonormal R. One
+        Newton-Schulz step R (3 I - R^T R) / 2 suffices: the drift per step is at round-off level."""
+        n, sl = self.n, self._slices
+        q = y[sl["q"]].reshape(n, 3)
+        q /= np.sqrt((q * q).sum(1))[:, None]
+        omega = y[sl["omega"]].reshape(n, 3)
+        omega -= (omega * q).sum(1)[:, None] * q
+        R = self._R(y)
+        R[:] = R @ (1.5 * np.eye(3) - 0.5 * (R.transpose(0, 2, 1) @ R))
+
+    # ----------------------------------------------------------------- the plant interface
+    def hold(self, command: QuadCommand, R, R0, payload_force=None, payload_moment=None, quad_force=None,
+             quad_moment=None, wrench=None, cable_forces=None) -> None:
+        """As PyBulletPlant.hold: clipped thrust and moment, world-frame disturbance forces rotated
+        into the body frames with the attitude at the start of the control step."""
+        thrust = np.clip(np.asarray(command.thrust, dtype=float), self._f_lo, self._f_hi)
+        moment = np.clip(np.asarray(command.moment, dtype=float), -self._m_hi, self._m_hi)
+        self.thrust, self.moment = thrust.tolist(), [tuple(m) for m in moment.tolist()]
+        force_b = np.zeros((self.n, 3))
+        force_b[:, 2] = thrust
+        if quad_force is not None:  # + R_i^T Delta_xi
+            force_b += (np.asarray(quad_force, dtype=float)[:, None, :] @ np.asarray(R, dtype=float))[:, 0, :]
+        self._quad_force_b = force_b
+        self._quad_moment_b = moment + (np.asarray(quad_moment, dtype=float) if quad_moment is not None else 0.0)
+        R0 = np.asarray(R0, dtype=float)
+        self._payload_force_b = R0.T @ np.asarray(payload_force, dtype=float) if payload_force is not None else np.zeros(3)
+        self._payload_moment_in = np.asarray(payload_moment, dtype=float) if payload_moment is not None else np.zeros(3)
+        self._hold_payload_moment()
+
+    def _hold_payload_moment(self) -> None:
+        """The payload force acts at the payload's own centre of mass, -c from the composite's."""
+        moment = getattr(self, "_payload_moment_in", np.zeros(3))
+        self._payload_moment_b = moment + cross(-self._c, self._payload_force_b)
+
+    def step(self, count: int) -> None:
+        for _ in range(count):
+            self.y = self._step(self._derivative, self.y, self.dt)
+            self._project(self.y)
+        self.t += count * self.dt
+
+    def read_state(self) -> SystemState:
+        y, n, sl = self.y, self.n, self._slices
+        q, omega = y[sl["q"]].reshape(n, 3), y[sl["omega"]].reshape(n, 3)
+        R_all, Omega_all = self._R(), self._Omega()
+        R0, Omega0 = R_all[0], Omega_all[0]
+        x0, v0 = self._payload_point_state()
+        rho_w = self._rho_c @ R0.T
+        x = y[sl["xc"]] + rho_w - self.length[:, None] * q  # x_i = x0 + R0 rho_i - l_i q_i
+        v = y[sl["vc"]] + cross(R0 @ Omega0, rho_w) - self.length[:, None] * cross(omega, q)
+        _, tension, _, a = self._accelerations(y)  # with the held inputs, as PyBullet's last solve
+        # Report the pull where the cable meets the payload, as the PyBullet plant measures it: the
+        # lumped half rod at C_i takes m_p (q_i . a_i) of T_i.
+        tension = tension + self._point_mass * (q * a).sum(1)
+        flat = np.concatenate([x0, v0, R0.ravel(), Omega0, x.ravel(), v.ravel(), R_all[1:].ravel(),
+                               Omega_all[1:].ravel(), q.ravel(), omega.ravel(), tension, np.zeros(n)])
+        row = flat.tolist()
+        view = lambda name: self.layout.view(flat, name).tolist()  # noqa: E731
+        lists = StateLists(x0=tuple(row[0:3]), v0=tuple(row[3:6]), R0=tuple(map(tuple, view("R0"))),
+                           Omega0=tuple(row[15:18]), x=view("x"), v=view("v"),
+                           R=[tuple(map(tuple, r)) for r in view("R")], Omega=view("Omega"), q=view("q"),
+                           omega=view("omega"))
+        return SystemState(self.t, flat, self.layout, lists, row=row)
+
+    def close(self) -> None:
+        pass
