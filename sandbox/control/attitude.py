@@ -29,11 +29,16 @@ class AttitudeControl:
         self._R_c_prev: list = [None] * len(self.J)
 
     def desired_axes(self, u) -> tuple:
-        """b1c, b2c, b3c: the columns of R_c, with b3c along u and b1c toward the yaw direction."""
-        b3 = v3.scale(1.0 / max(v3.norm(u), 1e-9), u)
-        b2 = v3.cross(b3, self.b1d)
-        b2 = v3.scale(1.0 / max(v3.norm(b2), 1e-9), b2)
-        return v3.cross(b2, b3), b2, b3
+        """b1c, b2c, b3c: the columns of R_c, with b3c along u and b1c toward the yaw direction.
+        On floats, in the order of the vec3 calls it replaces (n calls per control step)."""
+        u0, u1, u2 = u
+        k = 1.0 / max(math.sqrt(u0 * u0 + u1 * u1 + u2 * u2), 1e-9)
+        z0, z1, z2 = k * u0, k * u1, k * u2  # b3 = u / |u|
+        x0, x1, x2 = self.b1d
+        y0, y1, y2 = z1 * x2 - z2 * x1, z2 * x0 - z0 * x2, z0 * x1 - z1 * x0  # b3 x b1d
+        k = 1.0 / max(math.sqrt(y0 * y0 + y1 * y1 + y2 * y2), 1e-9)
+        y0, y1, y2 = k * y0, k * y1, k * y2  # b2, normalised
+        return (y1 * z2 - y2 * z1, y2 * z0 - y0 * z2, y0 * z1 - y1 * z0), (y0, y1, y2), (z0, z1, z2)  # b1 = b2 x b3
 
     def desired_rotation(self, u) -> tuple:
         """R_c as 3 row tuples."""
@@ -48,14 +53,16 @@ class AttitudeControl:
         """Thrust f_i = u_i . R_i e3, moment M_i and attitude error e_Ri of quadrotor i."""
         b1, b2, b3 = self.desired_axes(u)
         (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = R
-        c1, c2, c3 = (r00, r10, r20), (r01, r11, r21), (r02, r12, r22)  # columns of R
-        # (R_c^T R)_ij = b_i . c_j, so e_R = (b3.c2 - b2.c3, b1.c3 - b3.c1, b2.c1 - b1.c2) / 2 (rotation_error)
-        e_R = (0.5 * (v3.dot(b3, c2) - v3.dot(b2, c3)), 0.5 * (v3.dot(b1, c3) - v3.dot(b3, c1)),
-               0.5 * (v3.dot(b2, c1) - v3.dot(b1, c2)))
+        # (R_c^T R)_ij = b_i . c_j with c_j the columns of R, so (rotation_error)
+        # e_R = (b3.c2 - b2.c3, b1.c3 - b3.c1, b2.c1 - b1.c2) / 2, the dot products written out
+        (p0, p1, p2), (s0, s1, s2), (t0, t1, t2) = b1, b2, b3
+        e_R = (0.5 * ((t0 * r01 + t1 * r11 + t2 * r21) - (s0 * r02 + s1 * r12 + s2 * r22)),
+               0.5 * ((p0 * r02 + p1 * r12 + p2 * r22) - (t0 * r00 + t1 * r10 + t2 * r20)),
+               0.5 * ((s0 * r00 + s1 * r10 + s2 * r20) - (p0 * r01 + p1 * r11 + p2 * r21)))
         J = self.J[i]
         w0, w1, w2 = Omega
-        J_Om = (J[0] * w0, J[1] * w1, J[2] * w2)
-        gyro = v3.cross(Omega, J_Om)
+        j0, j1, j2 = J[0] * w0, J[1] * w1, J[2] * w2
+        gyro = (w1 * j2 - w2 * j1, w2 * j0 - w0 * j2, w0 * j1 - w1 * j0)  # Omega x J Omega
         e_Om = Omega  # Omega_c = 0 ...
         if self.rate_feedforward:
             # ... unless asked: R_c_dot = R_c [Omega_c]x, so Omega_c ~ vee(R_c_prev^T R_c) / dt, and

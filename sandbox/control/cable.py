@@ -18,6 +18,8 @@ Two simplifications, both documented choices:
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from sandbox.control import vec3 as v3
@@ -40,12 +42,28 @@ class CableDirectionControl:
         return out
 
     def thrust_vector(self, i: int, mu_d, q, omega, a) -> tuple[tuple, tuple]:
-        """u_i and e_qi for cable i."""
-        q_d = v3.scale(-1.0 / max(v3.norm(mu_d), 1e-9), mu_d)  # desired cable direction (Sec. IV-A)
-        mu = v3.scale(v3.dot(q, mu_d), q)  # mu_i = (q q^T) mu_id
-        e_q = v3.cross(q_d, q)
-        e_w = omega  # omega_id = 0
-        angular_cmd = v3.add(v3.scale(-self.kq, e_q), v3.scale(-self.kw, e_w))
-        swing = v3.add(v3.scale(v3.dot(omega, omega), q), v3.cross(q, angular_cmd))
-        u = v3.add(v3.add(mu, v3.scale(self.m[i], a)), v3.scale(self.ml[i], swing))
+        """u_i and e_qi for cable i.
+
+        Written out on floats, in the order of operations of the vec3 calls in the comments (so the
+        numbers are the same bit for bit): this runs n times per control step, and the ~13 helper
+        calls it replaces cost more than their arithmetic (docs/performance.md)."""
+        m0, m1, m2 = mu_d
+        q0, q1, q2 = q
+        w0, w1, w2 = omega
+        # q_d = -mu_d / |mu_d|, the desired cable direction (Sec. IV-A)
+        k = -1.0 / max(math.sqrt(m0 * m0 + m1 * m1 + m2 * m2), 1e-9)
+        d0, d1, d2 = k * m0, k * m1, k * m2
+        # mu_i = (q q^T) mu_id
+        along = q0 * m0 + q1 * m1 + q2 * m2
+        mu = (along * q0, along * q1, along * q2)
+        e_q = (d1 * q2 - d2 * q1, d2 * q0 - d0 * q2, d0 * q1 - d1 * q0)  # e_q = q_d x q
+        # -kq e_q - kw e_w with e_w = omega (omega_id = 0)
+        kq, kw = -self.kq, -self.kw
+        c0, c1, c2 = kq * e_q[0] + kw * w0, kq * e_q[1] + kw * w1, kq * e_q[2] + kw * w2
+        # swing = |omega|^2 q + q x (-kq e_q - kw e_w)
+        ww = w0 * w0 + w1 * w1 + w2 * w2
+        s0, s1, s2 = ww * q0 + (q1 * c2 - q2 * c1), ww * q1 + (q2 * c0 - q0 * c2), ww * q2 + (q0 * c1 - q1 * c0)
+        # u = mu + m a + m l swing
+        m, ml = self.m[i], self.ml[i]
+        u = ((mu[0] + m * a[0]) + ml * s0, (mu[1] + m * a[1]) + ml * s1, (mu[2] + m * a[2]) + ml * s2)
         return u, e_q
