@@ -81,7 +81,8 @@ def build_plant(s: Scenario, quad: QuadrotorParams, rho, lengths, x0, R0) -> PyB
         payload_urdf=str(resolve_urdf(s.payload.urdf, "payload.urdf")), payload_mass=s.payload.mass_kg,
         payload_inertia=np.array(s.payload.inertia_kgm2), quad_urdf=str(resolve_urdf(s.quadrotors.urdf, "quadrotors.urdf")), quad=quad,
         rho=rho, cable_length=lengths, rod_mass=s.cables.rod_mass_kg, physics_hz=s.rates.physics_hz,
-        solver=s.plant.solver, solver_iterations=s.plant.solver_iterations, gravity=s.plant.gravity_mps2)
+        solver=s.plant.solver, solver_iterations=s.plant.solver_iterations, gravity=s.plant.gravity_mps2,
+        cable_model=s.cables.model, max_tension=s.cables.max_tension_N, on_break=s.cables.on_break)
     initial = equilibrium(s, quad, rho, x0, R0)
     if s.plant.type == "analytic":
         return AnalyticPlant(spec, initial, integrator=s.plant.integrator)

@@ -36,6 +36,7 @@ class ExitStatus(str, enum.Enum):
     RUNNING = "running"
     COMPLETED = "completed"
     DIVERGED = "diverged"
+    STOPPED = "stopped"  # a cable broke and cables.on_break is "stop"
 
 
 @dataclass
@@ -90,6 +91,7 @@ class Runner:
             "applied": Layout([("thrust", (n,)), ("moment", (n, 3)), ("payload_mass_true", ())]),
             "disturbance": Layout([("dist_payload_force", (3,)), ("dist_payload_moment", (3,)),
                                    ("dist_quad_force", (n, 3)), ("dist_quad_moment", (n, 3))]),
+            "cable": Layout([("taut", (n,)), ("broken", (n,))]),
         }
         keep = int(log_keep_s * s.rates.control_hz) if log_keep_s else None
         self.log = RunLog(self.layouts, self.total_steps + 1, keep=keep) if log else None
@@ -111,6 +113,10 @@ class Runner:
         self.disturbance_scale = {"payload_force": 1.0, "payload_moment": 1.0, "quad_force": 1.0, "quad_moment": 1.0}
         self._block_start = -1
         self.last_state = None
+        # A plant without cable status (payload-only, analytic) has taut, unbreakable cables.
+        self._all_taut, self._none_broken = [1.0] * n, [0.0] * n
+        self._events_seen = 0
+        self._stop_reason = None  # set when a cable breaks and on_break is "stop"
 
     @property
     def t(self) -> float:
@@ -149,10 +155,10 @@ class Runner:
         self._dist_steps = [None] * first + split
 
     def step(self) -> bool:
-        """One control step; False once the run has ended (completed or diverged)."""
+        """One control step; False once the run has ended (completed, diverged or stopped)."""
         if self.status is not ExitStatus.RUNNING:
             return False
-        if self.k >= self.total_steps:
+        if self.k >= self.total_steps and self._stop_reason is None:
             self.status = ExitStatus.COMPLETED
             return False
         clock = time.perf_counter
@@ -181,19 +187,36 @@ class Runner:
             applied = list(plant.thrust)
             for m in plant.moment:
                 applied += m
-            # groups in `self.layouts` order: time, state, reference, telemetry, applied, disturbance
-            self.log.append_values(state.t, *row, *ref_row, *out.telemetry, *applied, plant.payload_mass, *dist_row)
+            # groups in `self.layouts` order: time, state, reference, telemetry, applied, disturbance, cable
+            self.log.append_values(state.t, *row, *ref_row, *out.telemetry, *applied, plant.payload_mass, *dist_row,
+                                   *getattr(plant, "cable_taut", self._all_taut),
+                                   *getattr(plant, "cable_broken", self._none_broken))
         t3 = clock()
         timings = self.timings
         timings.readout += t1 - t0
         timings.controller += t2 - t1
         timings.logging += t3 - t2
+        if self._stop_reason is not None:  # a cable broke in the last step: this row shows the plant after it
+            self.status, self.reason = ExitStatus.STOPPED, self._stop_reason
+            return False
         if diverged:
             return False
         plant.step(self.substeps)
         timings.physics += clock() - t3
         self.k += 1
+        if len(getattr(plant, "events", ())) > self._events_seen:
+            self._cable_broke(plant.events)
         return True
+
+    def _cable_broke(self, events: list) -> None:
+        """New break events from the plant. With on_break "stop" the run ends after logging the next
+        row (the state after the break), so the log shows the cable carrying nothing."""
+        new = events[self._events_seen:]
+        self._events_seen = len(events)
+        if self.a.scenario.cables.on_break == "stop" and self._stop_reason is None:
+            e = new[0]
+            self._stop_reason = (f"t = {e['t_s']:.3f} s: cable {e['cable']} broke at {e['tension_N']:.2f} N > "
+                                 f"cables.max_tension_N = {e['max_tension_N']:g} N")
 
     def _check(self, state, row, ref, out) -> bool:
         """Divergence: a NaN or Inf anywhere in the state or the command, the payload position error,
@@ -242,10 +265,12 @@ class Runner:
 
     def result(self) -> RunResult:
         metrics = compute_metrics(self.log.channels()) if self.log is not None and self.log.size else {}
+        # The break events are the plant's (the log has the broken flags, not the tension at the break).
+        metrics["cable_events"] = [dict(e) for e in getattr(self.a.plant, "events", ())]
         return RunResult(self.status, self.reason, self.t, self.k, self.wall_s, metrics, self.timings)
 
     def save(self, out_dir: Path) -> RunResult:
-        """Write log.npz and metrics.json to out_dir (also after a divergence)."""
+        """Write log.npz and metrics.json to out_dir (also after a divergence or a stop)."""
         out_dir = Path(out_dir)
         out_dir.mkdir(parents=True, exist_ok=True)
         result = self.result()

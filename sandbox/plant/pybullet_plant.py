@@ -1,10 +1,12 @@
-"""The PyBullet plant: n quadrotors carrying a rigid payload on rod cables.
+"""The PyBullet plant: n quadrotors carrying a rigid payload on cables.
 
-Each cable is a light rigid rod joined by a point-to-point constraint at each end: one to the
-payload's attachment point rho_i, one to the quadrotor's centre of mass (the design card's shape; a
-rod is what Lee 2018's massless inextensible cable is in tension, and it reads negative tension when
-pushed). The constraint solver is chosen by the scenario; Dantzig is the default because it keeps
-the rods at their length to micrometres and is faster than PGS here (docs/plant.md has the numbers).
+By default each cable is a light rigid rod joined by a point-to-point constraint at each end: one to
+the payload's attachment point rho_i, one to the quadrotor's centre of mass (the design card's shape;
+a rod is what Lee 2018's massless inextensible cable is in tension, and it reads negative tension
+when pushed). `cable_model="slack"` gives cables that can go slack, and `max_tension` cables that
+break (sandbox/plant/cables.py). The constraint solver is chosen by the scenario; Dantzig is the
+default because it keeps the rods at their length to micrometres and is faster than PGS here
+(docs/plant.md has the numbers).
 
 Time advances only through `step`. The quadrotor wrench and the disturbances set by `hold` are
 applied again before every physics step, because PyBullet clears external forces after each one.
@@ -23,6 +25,7 @@ with quiet_native_stdout():  # importing pybullet prints its build time from C
     import pybullet as pb
 
 from sandbox.conventions import E3, quat_xyzw_from_matrix
+from sandbox.plant.cables import CableStatus, add_rod, add_slack
 from sandbox.plant.urdf_params import QuadrotorParams
 from sandbox.control import vec3 as v3
 from sandbox.state import QuadCommand, StateLists, SystemState, state_layout
@@ -45,6 +48,11 @@ class PlantSpec:
     solver: str
     solver_iterations: int
     gravity: float
+    cable_model: str = "rod"  # "rod" | "slack" (cables.model)
+    # Breaking tension per cable, N: n floats (one value is used for all), or None: unbreakable.
+    max_tension: tuple[float, ...] | float | None = None
+    # cables.on_break, for the record: the runner acts on it (it reads the scenario's value).
+    on_break: str = "continue"
 
 
 @dataclass(frozen=True)
@@ -97,9 +105,11 @@ class PyBulletPlant:
                         physicsClientId=c)
             for i in range(self.n)
         ]
-        self.rods, self.payload_joints = [], []
-        for i in range(self.n):
-            self._add_cable(i, attach[i], quad_pos[i], init.q[i])
+        add_cable = add_slack if s.cable_model == "slack" else add_rod
+        cables = [add_cable(c, s, i, self.payload, self.quads[i], attach[i], quad_pos[i], init.q[i])
+                  for i in range(self.n)]
+        self.rods = [body for body, _, _ in cables]  # the cable bodies (for the slack model: 2 links each)
+        self.payload_joints = [j for _, j, _ in cables]
         bodies = [self.payload, *self.quads, *self.rods]
         for b in bodies:
             # PyBullet damps every body by default (0.04): the paper's model has no damping.
@@ -107,6 +117,10 @@ class PyBulletPlant:
             # No collisions inside the system (cables pass through each other and the box).
             pb.setCollisionFilterGroupMask(b, -1, 0, 0, physicsClientId=c)
         self.bodies = [self.payload, *self.quads]
+        # Live per-cable status (lists updated in place) and the break events; rods stay taut.
+        self._status = CableStatus(c, s, self.rods, self.payload_joints, [j for _, _, j in cables], self.dt)
+        self.cable_taut, self.cable_broken, self.events = self._status.taut, self._status.broken, self._status.events
+        self._cables_active = False  # no bound switching or break checks in the priming step
         self.layout = state_layout(self.n)
         self._moment_max = self.spec.quad.moment_max.tolist()
         self._moment_min = [-m for m in self._moment_max]
@@ -118,6 +132,7 @@ class PyBulletPlant:
         self._payload_disturbed = False
         self._held = []
         self._prime_constraint_forces(init)
+        self._cables_active = self._status.active
 
     def _prime_constraint_forces(self, init: InitialState) -> None:
         """PyBullet reports zero constraint force until its solver has run once, so the first logged
@@ -137,34 +152,8 @@ class PyBulletPlant:
         for body, (pos, orn) in zip((self.payload, *self.quads, *self.rods), poses):
             pb.resetBasePositionAndOrientation(body, pos, orn, physicsClientId=self.client)
             pb.resetBaseVelocity(body, ORIGIN, ORIGIN, physicsClientId=self.client)
+        self._status.reset_joints()
         self.t = 0.0
-
-    def _add_cable(self, i: int, attach: np.ndarray, quad_pos: np.ndarray, q: np.ndarray) -> None:
-        s, c = self.spec, self.client
-        length = float(s.cable_length[i])
-        # Rod frame: z from the quadrotor end (-l/2) to the payload end (+l/2), i.e. along q_i.
-        z = q / np.linalg.norm(q)
-        helper = np.array([1.0, 0.0, 0.0]) if abs(z[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-        xa = np.cross(helper, z)
-        xa /= np.linalg.norm(xa)
-        rod_rot = np.column_stack([xa, np.cross(z, xa), z])
-        rod = pb.createMultiBody(baseMass=s.rod_mass, basePosition=list(0.5 * (attach + quad_pos)),
-                                 baseOrientation=list(quat_xyzw_from_matrix(rod_rot)), physicsClientId=c)
-        # Without a collision shape the rod would get zero inertia; a uniform thin rod has m l^2 / 12
-        # about transverse axes. The axial value is set equal: nothing applies torque about the axis,
-        # and a tiny axial inertia only makes the solver stiff.
-        i_rod = s.rod_mass * length**2 / 12.0
-        pb.changeDynamics(rod, -1, mass=s.rod_mass, localInertiaDiagonal=[i_rod] * 3, physicsClientId=c)
-        half = 0.5 * length
-        j_payload = pb.createConstraint(self.payload, -1, rod, -1, pb.JOINT_POINT2POINT, ORIGIN,
-                                        list(s.rho[i]), [0.0, 0.0, half], physicsClientId=c)
-        j_quad = pb.createConstraint(rod, -1, self.quads[i], -1, pb.JOINT_POINT2POINT, ORIGIN,
-                                     [0.0, 0.0, -half], ORIGIN, physicsClientId=c)
-        for j in (j_payload, j_quad):
-            # PyBullet caps a user constraint at 500 N by default; a cable has no such limit.
-            pb.changeConstraint(j, maxForce=1e7, physicsClientId=c)
-        self.rods.append(rod)
-        self.payload_joints.append(j_payload)
 
     set_payload_mass = set_payload_mass  # shared with the payload-only plant
 
@@ -236,6 +225,8 @@ class PyBulletPlant:
         """`count` physics steps. PyBullet clears external forces after each one, so the held wrench
         is applied again before every step: two calls per body, with positional arguments (passing
         physicsClientId by keyword costs ~0.2 us more per call here, docs/performance.md)."""
+        if self._cables_active:
+            return self._step_with_cables(count)
         c = self.client
         apply_force, apply_torque, simulate = pb.applyExternalForce, pb.applyExternalTorque, pb.stepSimulation
         link = pb.LINK_FRAME
@@ -245,6 +236,24 @@ class PyBulletPlant:
                 apply_force(body, -1, force, ORIGIN, link, c)
                 apply_torque(body, -1, torque, link, c)
             simulate(c)
+        self.t += count * self.dt
+
+    def _step_with_cables(self, count: int) -> None:
+        """`step` for slack or breakable cables: the slack cables' length bounds are switched before
+        each physics step, and the tensions checked against their limits after it (cables.py)."""
+        c, status, dt = self.client, self._status, self.dt
+        apply_force, apply_torque, simulate = pb.applyExternalForce, pb.applyExternalTorque, pb.stepSimulation
+        link = pb.LINK_FRAME
+        held = self._held
+        slack = status.slack_model
+        for k in range(count):
+            for body, force, torque in held:
+                apply_force(body, -1, force, ORIGIN, link, c)
+                apply_torque(body, -1, torque, link, c)
+            if slack:
+                status.before_step()
+            simulate(c)
+            status.after_step(self.t + (k + 1) * dt)
         self.t += count * self.dt
 
     # ----------------------------------------------------------------- read-out
@@ -270,7 +279,8 @@ class PyBulletPlant:
         x0x, x0y, x0z = x0
         v0x, v0y, v0z = v0
         xs, vs, Rs, mats, Omegas, qs, omegas, tensions, stretches = [], [], [], [], [], [], [], [], []
-        for body, joint, (p0, p1, p2), length in self._cables:
+        broken = self.cable_broken
+        for i, (body, joint, (p0, p1, p2), length) in enumerate(self._cables):
             pos, orn = base_pose(body, c)
             lin, ang = base_velocity(body, c)
             m = matrix(orn)
@@ -306,8 +316,11 @@ class PyBulletPlant:
             # getConstraintState gives the constraint force in world coordinates with the sign of the
             # force on the rod at C_i; a taut cable pulls the rod toward the payload, along +q_i, so
             # tension = F . q_i (checked against a static hang); a rod in compression reads negative.
-            f = constraint_state(joint, c)
-            tensions.append(f[0] * qx + f[1] * qy + f[2] * qz)
+            if broken[i]:  # its constraints are gone: it carries nothing
+                tensions.append(0.0)
+            else:
+                f = constraint_state(joint, c)
+                tensions.append(f[0] * qx + f[1] * qy + f[2] * qz)
             stretches.append(dist - length)
         row = [*x0, *v0, *r, *Omega0]
         for part in (xs, vs, mats, Omegas, qs, omegas):
@@ -315,6 +328,8 @@ class PyBulletPlant:
                 row += values
         row += tensions
         row += stretches
+        if self._status.slack_model:
+            self._status.update_taut(stretches)
         lists = StateLists(x0=x0, v0=v0, R0=R0, Omega0=Omega0, x=xs, v=vs, R=Rs, Omega=Omegas, q=qs, omega=omegas)
         return SystemState(self.t, None, self.layout, lists, row=row)
 
