@@ -293,8 +293,8 @@ class App:
         with np.errstate(all="ignore"):
             while done < n and r.step():
                 done += 1
-        if was_running and r.status is ExitStatus.DIVERGED:
-            self._announce(f"Diverged: {r.reason}")
+        if was_running and r.status in (ExitStatus.DIVERGED, ExitStatus.STOPPED):
+            self._announce(f"{r.status.value.capitalize()}: {r.reason}", r.status.value)
         return done
 
     def advance(self, steps: int) -> int:
@@ -305,11 +305,11 @@ class App:
             self._publish()
         return done
 
-    def _announce(self, text: str) -> None:
+    def _announce(self, text: str, status: str = "diverged") -> None:
         self.message = text
         if self.server is not None:
             for client in self.server.get_clients().values():
-                client.add_notification(title="Simulation diverged", body=text, color="red", with_close_button=True,
+                client.add_notification(title=f"Simulation {status}", body=text, color="red", with_close_button=True,
                                         auto_close_seconds=None)
 
     def _reanchor(self) -> None:

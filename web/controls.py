@@ -127,9 +127,9 @@ class Controls:
         self.status.content = (f"**t = {st.t:.2f} s** | RTF {st.rtf:.2f} (speed {rtf}) | {st.controller} | "
                                f"{st.scenario} | **{'paused' if st.paused and st.status == 'running' else st.status}**  \n"
                                f"plant payload mass: {st.payload_mass:.2f} kg | scene {st.fps:.0f} fps")
-        diverged = st.status == "diverged"
-        if diverged:
-            self.banner.content = f"### Diverged\n{st.reason}\n\nPress **Reset** to restore the scenario."
+        if st.status in ("diverged", "stopped"):  # stopped: a cable broke and cables.on_break is "stop"
+            self.banner.content = (f"### {st.status.capitalize()}\n{st.reason}\n\n"
+                                   f"Press **Reset** to restore the scenario.")
         elif st.message.startswith("internal error"):
             self.banner.content = f"### {st.message}"
         elif st.status == "completed":
