@@ -206,3 +206,22 @@ def _wait(cond, timeout=10.0):
             return
         time.sleep(0.01)
     raise AssertionError("condition not reached in time")
+
+
+def test_the_app_runs_on_the_analytic_plant_and_keeps_it_across_a_scenario_switch(tmp_path):
+    from sandbox.plant.analytic import AnalyticPlant
+
+    a = App(GROUP_B, port=0, runs_dir=tmp_path / "runs", overrides={"plant.type": "analytic"})
+    try:
+        assert isinstance(a.runner.a.plant, AnalyticPlant)
+        assert a.advance(5) == 5
+        a.controls.mass.value = 6.0  # the slider reaches the analytic plant as it does PyBullet
+        a.advance(1)
+        assert a.runner.a.plant.payload_mass == 6.0
+        a.set_scenario("paper_group_a")
+        a.advance(1)
+        assert a.scenario_name == "paper_group_a"
+        assert isinstance(a.runner.a.plant, AnalyticPlant)
+        assert a.runner.a.plant.payload_mass == 1.0
+    finally:
+        a.stop()
