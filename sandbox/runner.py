@@ -234,8 +234,10 @@ class Runner:
                                  f"= {self.max_err} m")
         # tr(R0d^T R0) = sum of elementwise products; the geodesic angle passes the bound when
         # (tr - 1) / 2 < cos(bound): a payload turned over has not "completed" whatever its position.
-        R0 = row[self._R0_cols]
-        trace = sum(a * b for a, b in zip(R0, chain.from_iterable(ref.R)))
+        a0, a1, a2, a3, a4, a5, a6, a7, a8 = row[self._R0_cols]
+        (b0, b1, b2), (b3, b4, b5), (b6, b7, b8) = ref.R
+        # written out, in the order a sum over the pairs adds them (a generator cost ~4 us a step)
+        trace = a0 * b0 + a1 * b1 + a2 * b2 + a3 * b3 + a4 * b4 + a5 * b5 + a6 * b6 + a7 * b7 + a8 * b8
         if (trace - 1.0) / 2.0 < self.min_att_cos:
             angle = math.degrees(math.acos(max(-1.0, min(1.0, (trace - 1.0) / 2.0))))
             return self._diverge(f"payload attitude error {angle:.1f} deg exceeds divergence.max_attitude_error_deg "

@@ -22,7 +22,6 @@ import math
 
 import numpy as np
 
-from sandbox.control import vec3 as v3
 
 
 class CableDirectionControl:
@@ -34,11 +33,20 @@ class CableDirectionControl:
 
     def attachment_acceleration(self, R0, Omega0, a0_ref, Omega_dot_body) -> list:
         """a_i = x0_ddot + g e3 + R0 [Omega0]x^2 rho_i - R0 [rho_i]x Omega0_dot   (Eq. 2)."""
-        base = (a0_ref[0], a0_ref[1], a0_ref[2] + self.g)
+        b0, b1, b2 = a0_ref[0], a0_ref[1], a0_ref[2] + self.g
+        w0, w1, w2 = Omega0
+        a0, a1, a2 = Omega_dot_body
+        (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = R0
         out = []
-        for rho in self.rho:
-            body = v3.add(v3.cross(Omega0, v3.cross(Omega0, rho)), v3.cross(Omega_dot_body, rho))
-            out.append(v3.add(base, v3.mat_vec(R0, body)))
+        # per cable, on floats in the order of the vec3 calls it replaces:
+        # body = Omega0 x (Omega0 x rho) + Omega_dot x rho; a_i = base + R0 body
+        for p0, p1, p2 in self.rho:
+            c0, c1, c2 = w1 * p2 - w2 * p1, w2 * p0 - w0 * p2, w0 * p1 - w1 * p0  # Omega0 x rho
+            e0 = (w1 * c2 - w2 * c1) + (a1 * p2 - a2 * p1)
+            e1 = (w2 * c0 - w0 * c2) + (a2 * p0 - a0 * p2)
+            e2 = (w0 * c1 - w1 * c0) + (a0 * p1 - a1 * p0)
+            out.append((b0 + (r00 * e0 + r01 * e1 + r02 * e2), b1 + (r10 * e0 + r11 * e1 + r12 * e2),
+                        b2 + (r20 * e0 + r21 * e1 + r22 * e2)))
         return out
 
     def thrust_vector(self, i: int, mu_d, q, omega, a) -> tuple[tuple, tuple]:

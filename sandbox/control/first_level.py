@@ -131,11 +131,21 @@ class GeometricFirstLevel:
         ig = self.integral
         F_d = v3.sub(U_x, ig.delta_x0)  # Eq. 14, first two terms
         M_d = v3.sub(U_R, ig.delta_R0)  # Eq. 15, first two terms
-        for i in range(self.n):
-            q = st.q[i]
-            par = v3.scale(v3.dot(q, ig.delta_xi[i]), q)  # Delta_bar_xi^par = (q q^T) Delta_bar_xi
-            F_d = v3.sub(F_d, par)  # Eq. 14, sum over i
-            M_d = v3.sub(M_d, v3.cross(self.rho[i], v3.mat_t_vec(R0, par)))  # Eq. 15, [rho_i]x R0^T Delta^par
+        # The sums over i of Eqs. 14-15, on floats in the order of operations of the vec3 calls
+        # named in the comments (n times per step; the calls cost more than their arithmetic).
+        (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = R0
+        f0, f1, f2 = F_d
+        m0, m1, m2 = M_d
+        for (q0, q1, q2), (d0, d1, d2), (h0, h1, h2) in zip(st.q, ig.delta_xi, self.rho):
+            k = q0 * d0 + q1 * d1 + q2 * d2
+            p0, p1, p2 = k * q0, k * q1, k * q2  # Delta_bar_xi^par = (q q^T) Delta_bar_xi
+            f0, f1, f2 = f0 - p0, f1 - p1, f2 - p2  # Eq. 14, sum over i
+            b0 = r00 * p0 + r10 * p1 + r20 * p2  # R0^T Delta^par (mat_t_vec)
+            b1 = r01 * p0 + r11 * p1 + r21 * p2
+            b2 = r02 * p0 + r12 * p1 + r22 * p2
+            # Eq. 15, - [rho_i]x R0^T Delta^par (cross)
+            m0, m1, m2 = m0 - (h1 * b2 - h2 * b1), m1 - (h2 * b0 - h0 * b2), m2 - (h0 * b1 - h1 * b0)
+        F_d, M_d = (f0, f1, f2), (m0, m1, m2)
 
         if self.integral_on:
             self._integrate(s_x, e_Om, R0, st.q, dt)
@@ -150,9 +160,19 @@ class GeometricFirstLevel:
         # Eq. 17. Its second term is read as R0 [rho_i]x J0'^-1 e_Omega, the order the Lyapunov proof
         # needs (shared notes, ambiguity 3). Its third term, [q_i]x (e_wi + c_q e_qi), is dropped:
         # (q q^T)[q]x = 0 identically, so it contributes nothing after the projection.
-        Jinv_eOm = [e_Om[j] / self.J_ref[j] for j in AXES]
-        translational = v3.scale(1.0 / self.m_ref, s_x)  # sum_j u_j E_xj^T P_j B / m0'
-        for i in range(self.n):
-            inner = v3.sub(translational, v3.mat_vec(R0, v3.cross(self.rho[i], Jinv_eOm)))
-            rate = v3.scale(self.h_xi * v3.dot(q[i], inner), q[i])  # h_xi (q q^T) {...}
-            ig.delta_xi[i] = v3.add(ig.delta_xi[i], v3.scale(dt, rate))
+        j0, j1, j2 = [e_Om[j] / self.J_ref[j] for j in AXES]  # J0'^-1 e_Omega
+        k = 1.0 / self.m_ref
+        t0, t1, t2 = k * s_x[0], k * s_x[1], k * s_x[2]  # sum_j u_j E_xj^T P_j B / m0'
+        (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = R0
+        h_xi = self.h_xi
+        # per cable, on floats in the order of the vec3 calls it replaces (as in `compute`):
+        # inner = translational - R0 ([rho_i]x J0'^-1 e_Omega); rate = h_xi (q q^T) inner
+        updated = []
+        for (q0, q1, q2), (h0, h1, h2), (d0, d1, d2) in zip(q, self.rho, ig.delta_xi):
+            c0, c1, c2 = h1 * j2 - h2 * j1, h2 * j0 - h0 * j2, h0 * j1 - h1 * j0
+            i0 = t0 - (r00 * c0 + r01 * c1 + r02 * c2)
+            i1 = t1 - (r10 * c0 + r11 * c1 + r12 * c2)
+            i2 = t2 - (r20 * c0 + r21 * c1 + r22 * c2)
+            g = h_xi * (q0 * i0 + q1 * i1 + q2 * i2)
+            updated.append((d0 + dt * (g * q0), d1 + dt * (g * q1), d2 + dt * (g * q2)))
+        ig.delta_xi = updated
