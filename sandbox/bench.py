@@ -15,6 +15,10 @@ from pathlib import Path
 import numpy as np
 
 from sandbox.api import make_runner
+from sandbox.plant.quiet import quiet_native_stdout
+
+with quiet_native_stdout():
+    import pybullet as pb
 
 DEFAULT_SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "circle.yaml"
 RATES = {"rates.physics_hz": 1000, "rates.control_hz": 500}
@@ -30,13 +34,36 @@ SECTION_NOTES = {"physics": "plant.step: wrench re-applied + stepSimulation, per
 CHUNK_STEPS = 250  # control steps of one, then of the other, in turn
 
 
+def _readout_calls(plant):
+    """One control step of the API floor: only the PyBullet calls `read_state` must make (pose,
+    velocity and rotation matrix of every body, each cable's constraint force), with none of the
+    Python around them. A controller that cost nothing could run no faster than this."""
+    c = plant.client
+    pose, velocity, matrix, constraint = (pb.getBasePositionAndOrientation, pb.getBaseVelocity,
+                                          pb.getMatrixFromQuaternion, pb.getConstraintState)
+    bodies, joints = [plant.payload, *plant.quads], plant.payload_joints
+
+    def calls() -> None:
+        for body in bodies:
+            matrix(pose(body, c)[1])
+            velocity(body, c)
+        for joint in joints:
+            constraint(joint, c)
+
+    return calls
+
+
 def measure(duration: float, chunk: int = CHUNK_STEPS) -> dict:
-    """One pass: the closed loop and bare physics of the same world, `duration` simulated seconds
-    each, timed in alternating chunks of `chunk` control steps."""
+    """One pass: the closed loop, bare physics and the API floor of the same world, `duration`
+    simulated seconds each, timed in alternating chunks of `chunk` control steps."""
     loop_runner = make_runner(DEFAULT_SCENARIO, duration=duration, overrides=RATES)
     bare_runner = make_runner(DEFAULT_SCENARIO, duration=duration, overrides=RATES)
+    floor_runner = make_runner(DEFAULT_SCENARIO, duration=duration, overrides=RATES)
     plant, substeps = bare_runner.a.plant, bare_runner.substeps
+    floor_plant = floor_runner.a.plant
+    floor_reads = _readout_calls(floor_plant)
     clock = time.perf_counter
+    floor_wall = 0.0
     loop_wall = bare_wall = 0.0
     bare_steps = 0
     running = True
@@ -53,15 +80,24 @@ def measure(duration: float, chunk: int = CHUNK_STEPS) -> dict:
             for _ in range(todo):  # the rest-state wrench stays held and is re-applied before every step
                 plant.step(substeps)
             bare_wall += clock() - start
+            start = clock()
+            for _ in range(todo):
+                floor_reads()
+                floor_plant.step(substeps)
+            floor_wall += clock() - start
             bare_steps += todo
     loop_runner.a.plant.close()
     plant.close()
+    floor_plant.close()
     steps = loop_runner.k
     split = loop_runner.timings.as_dict()
     per_step = {k.replace("_s", "_us_per_control_step"): v / steps * 1e6 for k, v in split.items()}
     loop_rtf = steps * loop_runner.control_dt / loop_wall
     bare_rtf = bare_steps * bare_runner.control_dt / bare_wall
+    floor_rtf = bare_steps * bare_runner.control_dt / floor_wall
     return {"closed_loop_rtf": loop_rtf, "physics_rtf": bare_rtf, "ratio": loop_rtf / bare_rtf,
+            "api_floor_rtf": floor_rtf, "api_floor_ratio": floor_rtf / bare_rtf,
+            "api_floor_us_per_control_step": floor_wall / bare_steps * 1e6,
             "status": loop_runner.status.value, "total_us_per_control_step": loop_wall / steps * 1e6,
             "split_fraction": {k.replace("_s", ""): v / loop_wall for k, v in split.items()}, **per_step,
             "bare_physics_us_per_control_step": bare_wall / bare_steps * 1e6,
@@ -92,6 +128,11 @@ def run_benchmark(duration: float = 10.0, echo=print, repeats: int = 3) -> dict:
          f"{bare_us / substeps:.1f} us per physics step)")
     echo(f"  ratio         {best['ratio']:6.2f}   (each pass: " + ", ".join(
         f"{run['closed_loop_rtf']:.2f} / {run['physics_rtf']:.2f} = {run['ratio']:.2f}" for run in passes) + ")")
+    floor_us = best["api_floor_us_per_control_step"]
+    echo(f"  API floor     {best['api_floor_rtf']:6.2f} x real time   ({floor_us:6.1f} us per control step): physics + "
+         f"only the PyBullet calls of read_state, no Python around them")
+    echo(f"  ratio ceiling {best['api_floor_ratio']:6.2f}   (floor / bare physics: what a controller, read-out and log "
+         f"costing nothing would reach; 0.5 leaves {2 * bare_us - floor_us:.1f} us per step for all of them)")
     echo("  time per control step (us):  " + ", ".join(f"{name} {us[name]:.1f}" for name in SECTIONS))
     echo("  closed loop per control step:")
     for name in SECTIONS:
