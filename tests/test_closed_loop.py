@@ -43,6 +43,16 @@ def test_same_scenario_and_seed_give_identical_logs(tmp_path):
     assert _sha(tmp_path / "a" / "log.npz") != _sha(tmp_path / "other_seed" / "log.npz")
 
 
+@pytest.mark.parametrize("overrides", [{"plant.type": "analytic"}, {"cables.model": "slack"},
+                                       {"cables.max_tension_N": 4.0}], ids=["analytic", "slack", "breaking"])
+def test_other_plants_and_cables_are_deterministic_too(tmp_path, overrides):
+    """The analytic plant, slack cables (the length bound is switched per physics step) and cables
+    that break (circle at 4 N breaks all three at 1.40-1.41 s) also give bit-identical logs."""
+    for name in ("a", "b"):
+        simulate(SCENARIOS / "circle.yaml", duration=1.6, out=tmp_path / name, overrides=overrides)
+    assert _sha(tmp_path / "a" / "log.npz") == _sha(tmp_path / "b" / "log.npz")
+
+
 def test_unstable_scenario_diverges_with_a_reason_and_keeps_its_log(tmp_path):
     # Lee 2010's attitude gains (kR 8.81 N m, kOmega 2.54 N m s on this vehicle, i.e. 8.81 / J and
     # 2.54 / J per axis) are too slow for the cable loop above them: the shared notes saw the loop
