@@ -6,6 +6,7 @@ import sys
 import threading
 import time
 
+import numpy as np
 import pytest
 from pathlib import Path
 
@@ -223,5 +224,24 @@ def test_the_app_runs_on_the_analytic_plant_and_keeps_it_across_a_scenario_switc
         assert a.scenario_name == "paper_group_a"
         assert isinstance(a.runner.a.plant, AnalyticPlant)
         assert a.runner.a.plant.payload_mass == 1.0
+    finally:
+        a.stop()
+
+
+def test_a_broken_cable_disappears_from_the_scene(tmp_path):
+    """Circle with cables that break at 4 N: all three break at 1.40-1.41 s. A broken cable must not
+    be drawn between its quadrotor and the payload (its segment collapses to a point)."""
+    a = App(REPO / "scenarios" / "circle.yaml", port=0, runs_dir=tmp_path / "runs",
+            overrides={"cables.max_tension_N": 4.0})
+    try:
+        a.advance(650)  # 1.3 s: all intact, every segment as long as its cable
+        a.scene.update(a.runner, a.runner.last_state, with_path=False)  # what the simulation thread draws
+        lengths = np.linalg.norm(np.diff(np.asarray(a.scene.cables.points), axis=1)[:, 0], axis=1)
+        assert lengths == pytest.approx([1.0] * 3, abs=1e-3)
+        a.advance(60)  # past 1.41 s
+        assert list(a.runner.a.plant.cable_broken) == [1.0, 1.0, 1.0]
+        a.scene.update(a.runner, a.runner.last_state, with_path=False)
+        lengths = np.linalg.norm(np.diff(np.asarray(a.scene.cables.points), axis=1)[:, 0], axis=1)
+        assert lengths.max() == 0.0
     finally:
         a.stop()
