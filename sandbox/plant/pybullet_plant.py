@@ -240,7 +240,8 @@ class PyBulletPlant:
 
     def _step_with_cables(self, count: int) -> None:
         """`step` for slack or breakable cables: the slack cables' length bounds are switched before
-        each physics step, and the tensions checked against their limits after it (cables.py)."""
+        each physics step, and the tensions checked against their limits after it (cables.py). A
+        copy of `step`'s loop rather than hooks in it, so the default rod path pays no per-step test."""
         c, status, dt = self.client, self._status, self.dt
         apply_force, apply_torque, simulate = pb.applyExternalForce, pb.applyExternalTorque, pb.stepSimulation
         link = pb.LINK_FRAME
