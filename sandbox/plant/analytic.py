@@ -8,25 +8,7 @@ neither stretch nor go slack. It has the PyBullet plant's interface (hold, step,
 set_payload_mass), so every scenario, controller and the web app run on it unchanged, and
 `sandbox crosscheck` can compare the two plants on the same wrenches.
 
-Derivation, written so that each line can be checked against Newton's laws (ENU, e3 up; the
-same result as Lee 2018's reduced equations and the paper's Eq. 1). Cable i pulls quadrotor i
-with T_i q_i and the payload with -T_i q_i:
-
-    m_i x_i''        = u_i - m_i g e3 + T_i q_i,      u_i = R_i (f_i e3 + R_i^T Delta_xi)
-    M x0''           = -M g e3 - sum T_i q_i + Delta_x0
-    J Omega0' + Omega0 x J Omega0 = -sum T_i s_i + M0,   s_i = rho_i x R0^T q_i
-
-With x_i'' = x0'' + R0 (Omega0'^ + Omega0^2) rho_i - l_i q_i'' and q_i . q_i'' = -|omega_i|^2, the
-component along q_i gives the tension as an affine function of the payload accelerations,
-
-    T_i = m_i q_i . x0'' + m_i s_i . Omega0' + k_i,
-    k_i = m_i q_i . (g e3 + R0 Omega0^2 rho_i) + m_i l_i |omega_i|^2 - q_i . u_i,
-
-so the payload's accelerations solve one symmetric positive-definite 6x6 system
-(diag(M I, J) + G^T diag(m) G) [x0''; Omega0'] = [-M g e3 + Delta_x0; M0 - Omega0 x J Omega0] - G^T k
-with the rows G_i = [q_i, s_i]. The component normal to q_i gives the cable's angular acceleration
-omega_i' = q_i x (a_i - u_i / m_i) / l_i with a_i = x0'' + g e3 + R0 (Omega0'^ + Omega0^2) rho_i
-(the paper's Eq. 1 and a_i in Eq. 2).
+The equations of motion, and their derivation from Newton's laws, are in `lee_dynamics`.
 
 The PyBullet cables are rods of mass m_r, so that the two plants can be compared, half of each
 rod is lumped into its quadrotor and half into the payload as a point mass at rho_i (exact for
@@ -41,6 +23,7 @@ import numpy as np
 
 from sandbox.conventions import E3, cross
 from sandbox.plant.integrators import INTEGRATORS
+from sandbox.plant.lee_dynamics import Inputs, Model, dynamics
 from sandbox.plant.pybullet_plant import InitialState, PlantSpec
 from sandbox.state import QuadCommand, StateLists, SystemState, state_layout
 
@@ -60,8 +43,8 @@ class AnalyticPlant:
         self.quad_inertia = np.tile(np.asarray(spec.quad.inertia_diag, dtype=float), (n, 1))
         self._f_lo, self._f_hi = spec.quad.thrust_min, spec.quad.thrust_max
         self._m_hi = np.asarray(spec.quad.moment_max, dtype=float)
-        # Flat state y. The n + 1 attitudes (payload first) and body rates are stacked, so that one
-        # numpy call serves all bodies: on this machine the count of calls, not their size, costs.
+        # Flat state y in lee_dynamics' layout: the n + 1 attitudes (payload first) and body rates
+        # are stacked, so that the projection after each step is one numpy call for all bodies.
         sizes = [("xc", 3), ("vc", 3), ("q", 3 * n), ("omega", 3 * n), ("R", 9 * (n + 1)), ("Omega", 3 * (n + 1))]
         self._slices, start = {}, 0
         for name, size in sizes:
@@ -80,7 +63,7 @@ class AnalyticPlant:
         self._quad_force_b[:, 2] = self._rest_thrust(initial)
         self._quad_moment_b = np.zeros((n, 3))
         self._payload_force_b = np.zeros(3)
-        self._payload_moment_b = np.zeros(3)
+        self._hold_payload_moment()  # zero payload moment, and the Inputs the dynamics read
         self.thrust = self._quad_force_b[:, 2].tolist()
         self.moment = [(0.0, 0.0, 0.0)] * n
 
@@ -97,10 +80,12 @@ class AnalyticPlant:
         J = J + point * ((r * r).sum() * eye - r.T @ r)
         self.payload_mass, self.payload_inertia = float(mass), np.asarray(inertia_diag, dtype=float)
         self._M, self._J, self._c, self._rho_c = total, J, c, r
-        self._A_bodies = np.zeros((6, 6))  # diag(M I, J): the bodies' part of the 6x6 system
-        self._A_bodies[:3, :3] = total * eye
-        self._A_bodies[3:, 3:] = J
-        self._gravity_force = -total * self.g * E3
+        bodies = np.zeros((6, 6))  # diag(M I, J): the bodies' part of the 6x6 system
+        bodies[:3, :3] = total * eye
+        bodies[3:, 3:] = J
+        self._model = Model(n=self.n, g=self.g, mass=self.quad_mass.tolist(), length=self.length.tolist(),
+                            rho=r.tolist(), quad_inertia=self.quad_inertia.tolist(), bodies=bodies.tolist(),
+                            J=J.tolist(), gravity=tuple((-total * self.g * E3).tolist()))
 
     def set_payload_mass(self, mass: float, inertia_diag: np.ndarray | None = None) -> None:
         """Change the true payload (the web slider); inertia scales with mass unless given. The
@@ -131,43 +116,8 @@ class AnalyticPlant:
         return np.linalg.norm(weight - init.tension[:, None] * np.asarray(init.q), axis=1)
 
     # ----------------------------------------------------------------- dynamics
-    def _accelerations(self, y: np.ndarray):
-        """x_c'', Omega0', the cable tensions T_i, each omega_i' and a_i, at state y with the held inputs."""
-        n, sl = self.n, self._slices
-        q, omega = y[sl["q"]].reshape(n, 3), y[sl["omega"]].reshape(n, 3)
-        R_all, Omega_all = self._R(y), self._Omega(y)
-        R0, Omega0 = R_all[0], Omega_all[0]
-        m, g, rho, length = self.quad_mass, self.g, self._rho_c, self.length
-        u = (R_all[1:] @ self._quad_force_b[:, :, None])[:, :, 0]  # u_i + Delta_xi, world
-        q_body = q @ R0  # rows R0^T q_i
-        s = cross(rho, q_body)  # s_i = rho_i x R0^T q_i
-        # [Omega0]x^2 rho_i = Omega0 (Omega0 . rho_i) - rho_i |Omega0|^2, payload frame
-        centripetal_b = np.outer(rho @ Omega0, Omega0) - rho * (Omega0 @ Omega0)
-        k = m * (g * q[:, 2] + (q_body * centripetal_b).sum(1) + length * (omega * omega).sum(1)) - (q * u).sum(1)
-        G = np.concatenate([q, s], axis=1)  # (n, 6) rows [q_i, s_i]
-        A = (G.T * m) @ G + self._A_bodies
-        rhs = np.concatenate([R0 @ self._payload_force_b + self._gravity_force,
-                              self._payload_moment_b - cross(Omega0, self._J @ Omega0)]) - G.T @ k
-        acc = np.linalg.solve(A, rhs)
-        tension = m * (G @ acc) + k
-        # a_i (Eq. 2) = x0'' + g e3 + R0 ([Omega0']x + [Omega0]x^2) rho_i
-        a = acc[:3] + (cross(acc[3:], rho) + centripetal_b) @ R0.T
-        a[:, 2] += g
-        omega_dot = cross(q, a - u / m[:, None]) / length[:, None]  # Eq. 1
-        return acc, tension, omega_dot, a
-
     def _derivative(self, y: np.ndarray) -> np.ndarray:
-        n, sl = self.n, self._slices
-        q, omega = y[sl["q"]].reshape(n, 3), y[sl["omega"]].reshape(n, 3)
-        R_all, Omega_all = self._R(y), self._Omega(y)
-        acc, _, omega_dot, _ = self._accelerations(y)
-        J = self.quad_inertia
-        Omega = Omega_all[1:]
-        Omega_dot = (self._quad_moment_b - cross(Omega, J * Omega)) / J  # Eq. 1, diagonal J_i
-        # R' = R [Omega]x: row k of it is r_k x Omega, for the payload and every quadrotor at once
-        R_dot = cross(R_all, Omega_all[:, None, :])
-        return np.concatenate([y[sl["vc"]], acc[:3], cross(omega, q).ravel(), omega_dot.ravel(), R_dot.ravel(),
-                               acc[3:], Omega_dot.ravel()])  # q_i' = omega_i x q_i
+        return np.array(dynamics(y.tolist(), self._model, self._inputs)[0])
 
     def _project(self, y: np.ndarray) -> None:
         """Back onto the manifold after a step: unit q_i, omega_i normal to q_i, orthonormal R. One
@@ -203,6 +153,9 @@ class AnalyticPlant:
         """The payload force acts at the payload's own centre of mass, -c from the composite's."""
         moment = getattr(self, "_payload_moment_in", np.zeros(3))
         self._payload_moment_b = moment + cross(-self._c, self._payload_force_b)
+        self._inputs = Inputs(quad_force=self._quad_force_b.tolist(), quad_moment=np.asarray(self._quad_moment_b).tolist(),
+                              payload_force=tuple(self._payload_force_b.tolist()),
+                              payload_moment=tuple(self._payload_moment_b.tolist()))
 
     def step(self, count: int) -> None:
         for _ in range(count):
@@ -219,10 +172,10 @@ class AnalyticPlant:
         rho_w = self._rho_c @ R0.T
         x = y[sl["xc"]] + rho_w - self.length[:, None] * q  # x_i = x0 + R0 rho_i - l_i q_i
         v = y[sl["vc"]] + cross(R0 @ Omega0, rho_w) - self.length[:, None] * cross(omega, q)
-        _, tension, _, a = self._accelerations(y)  # with the held inputs, as PyBullet's last solve
+        _, tension, a = dynamics(y.tolist(), self._model, self._inputs)  # with the held inputs, as PyBullet's last solve
         # Report the pull where the cable meets the payload, as the PyBullet plant measures it: the
         # lumped half rod at C_i takes m_p (q_i . a_i) of T_i.
-        tension = tension + self._point_mass * (q * a).sum(1)
+        tension = np.array(tension) + self._point_mass * (q * np.array(a)).sum(1)
         flat = np.concatenate([x0, v0, R0.ravel(), Omega0, x.ravel(), v.ravel(), R_all[1:].ravel(),
                                Omega_all[1:].ravel(), q.ravel(), omega.ravel(), tension, np.zeros(n)])
         row = flat.tolist()
