@@ -105,6 +105,9 @@ def cmd_compare(args) -> int:
 def cmd_crosscheck(args) -> int:
     from sandbox.crosscheck import crosscheck, write_plot
 
+    for flag, value in (("--open-loop", args.open_loop), ("--duration", args.duration)):
+        if value is not None and not value > 0:
+            raise ConfigError(flag, f"must be > 0 s; got {value}")
     overrides = dict(_parse_set(item) for item in args.set or [])
     figures, traces = crosscheck(args.scenario, open_loop_s=args.open_loop, closed_loop_s=args.duration,
                                  overrides=overrides)

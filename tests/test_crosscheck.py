@@ -55,3 +55,11 @@ def test_plants_that_differ_are_caught(monkeypatch):
     monkeypatch.setattr(cc, "assemble", heavier_analytic)
     figures, _ = open_loop(GROUP_A, 1.0)
     assert figures["pos_diff_max_m"] > 5e-3
+
+
+@pytest.mark.parametrize("flag", ["--open-loop", "--duration"])
+def test_non_positive_durations_are_refused_with_one_line(flag, tmp_path, capsys):
+    assert main(["crosscheck", GROUP_A, flag, "0", "--out", str(tmp_path / "cc")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == [f"error: {flag}: must be > 0 s; got 0.0"]
+    assert not (tmp_path / "cc").exists()
