@@ -245,3 +245,13 @@ def test_a_broken_cable_disappears_from_the_scene(tmp_path):
         assert lengths.max() == 0.0
     finally:
         a.stop()
+
+
+def test_slack_cables_are_drawn_in_the_warning_colour():
+    """A slack cable reads about 0 N of either sign; the scene must flag it by its taut flag."""
+    from web.scene import SLACK, tension_colors
+
+    colours = tension_colors(np.array([5.0, 3e-16, 5.0]), scale=10.0, taut=[1.0, 0.0, 1.0])
+    assert (colours[1] == SLACK).all()
+    assert not (colours[0] == SLACK).all() and not (colours[2] == SLACK).all()
+    assert not (tension_colors(np.array([3e-16]), scale=10.0)[0] == SLACK).all()  # without the flag it is missed

@@ -34,11 +34,14 @@ def payload_box_size(scenario) -> tuple[float, float, float]:
     return (1.0, 1.0, 0.2)
 
 
-def tension_colors(tension: np.ndarray, scale: float) -> np.ndarray:
-    """(n, 2, 3) uint8: green (slack-ish) to red (high); magenta when tension <= 0."""
+def tension_colors(tension: np.ndarray, scale: float, taut=None) -> np.ndarray:
+    """(n, 2, 3) uint8: green (slack-ish) to red (high); magenta when tension <= 0 or the cable is
+    slack (`taut` 0: a slack cable reads a tension of about 0 N, of either sign)."""
     frac = np.clip(np.asarray(tension, dtype=float) / max(scale, 1e-6), 0.0, 1.0)[:, None]
     rgb = (LOW + frac * (HIGH - LOW)).astype(np.uint8)
     rgb[~(np.asarray(tension) > 0.0)] = SLACK  # also NaN
+    if taut is not None:
+        rgb[np.asarray(taut) < 0.5] = SLACK
     return np.repeat(rgb[:, None, :], 2, axis=1)
 
 
@@ -129,7 +132,8 @@ class Scene:
             if broken is not None and any(broken):
                 segments[np.asarray(broken) > 0.5, 1] = x[np.asarray(broken) > 0.5]  # a broken cable: not drawn
             self.cables.points = segments.astype(np.float32)
-            self.cables.colors = tension_colors(np.asarray(state.tension), self._tension_scale)
+            self.cables.colors = tension_colors(np.asarray(state.tension), self._tension_scale,
+                                                getattr(a.plant, "cable_taut", None))
             if with_path and log is not None and log.size:
                 keep = int(PATH_SECONDS / runner.control_dt)
                 pts = log.channel("x0", last=keep)
