@@ -101,3 +101,75 @@ def test_integral_compensation_of_the_quadrotors_is_along_the_cables():
         delta = np.array(delta)
         assert np.linalg.norm(delta) > 1e-6  # it did integrate
         np.testing.assert_allclose(np.cross(delta, qi), 0.0, atol=1e-12 * np.linalg.norm(delta) + 1e-15)
+
+
+def _no_nets_cfg(**adaptation):
+    import msgspec
+
+    return msgspec.convert({"name": "adaptive_neuro", "networks": {"translational": False, "rotational": False},
+                            "adaptation": adaptation}, ControllerConfig)
+
+
+def test_rotational_networks_can_have_their_own_centres_and_widths():
+    import msgspec
+
+    ring = [(3.0, 0.0), (0.0, 3.0), (-3.0, 0.0), (0.0, -3.0), (2.0, 2.0)]
+    cfg = msgspec.convert({"name": "adaptive_neuro", "networks": {
+        "rotational_centers": ring, "rotational_widths": [1.0] * 5}}, ControllerConfig)
+    fl = AdaptiveNeuroFirstLevel(cfg, np.array(RHO), 9.81)
+    for j in range(3):
+        assert fl.net_R[j].centers == ring and fl.net_R[j].inv_two_b2 == [0.5] * 5
+        assert fl.net_x[j].centers == default_centers(5)  # the translational ones keep `centers`
+    # hbar at the origin from the rotational centres: exp(-9/2) four times and exp(-8/2) once
+    h = fl.net_R[0].hidden(0.0, 0.0)
+    assert h == pytest.approx([math.exp(-4.5)] * 4 + [math.exp(-4.0)], rel=1e-15)
+    # unset: the rotational networks share `centers` / `widths` (today's behaviour)
+    fl0 = AdaptiveNeuroFirstLevel(ControllerConfig(name="adaptive_neuro"), np.array(RHO), 9.81)
+    assert fl0.net_R[0].centers == fl0.net_x[0].centers == default_centers(5)
+    assert fl0.net_R[0].inv_two_b2 == fl0.net_x[0].inv_two_b2
+    with pytest.raises(Exception):
+        msgspec.convert({"networks": {"rotational_centers": ring[:3]}}, ControllerConfig)
+
+
+def test_weight_leakage_decays_the_weights_and_zero_is_the_papers_law():
+    net = RBFNetwork([(0.0, 0.0), (1.0, 1.0)], [1.0, 1.0])
+    net.weights = [2.0, -1.0]
+    net.step_weights(0.0, [0.5, 0.5], 0.01, leak=10.0)  # W_dot = 0 * h - 10 W: W (1 - 0.1)
+    assert net.weights == pytest.approx([1.8, -0.9], rel=1e-15)
+    net.weights = [2.0, -1.0]
+    net.step_weights(3.0, [0.5, 0.25], 0.01, leak=10.0)  # W + dt (3 h - 10 W)
+    assert net.weights == pytest.approx([2.0 + 0.01 * (1.5 - 20.0), -1.0 + 0.01 * (0.75 + 10.0)], rel=1e-15)
+    a, b = RBFNetwork([(0.0, 0.0)], [1.0]), RBFNetwork([(0.0, 0.0)], [1.0])
+    a.weights = b.weights = [0.3]
+    a.step_weights(7.0, [0.9], 0.002)
+    b.step_weights(7.0, [0.9], 0.002, leak=0.0)
+    assert a.weights == b.weights == [0.3 + 0.002 * 7.0 * 0.9]  # bit for bit the paper's Euler step
+
+
+def test_weight_leakage_in_the_controller_is_gamma_sigma():
+    import msgspec
+
+    cfg = msgspec.convert({"name": "adaptive_neuro", "networks": {"sigma_x": [0.1, 0.0, 0.0],
+                                                                   "sigma_R": [0.0, 0.2, 0.0]}}, ControllerConfig)
+    fl = AdaptiveNeuroFirstLevel(cfg, np.array(RHO), 9.81)
+    assert fl.leak_x == pytest.approx([500.0, 0.0, 0.0]) and fl.leak_R == pytest.approx([0.0, 300.0, 0.0])
+    for net in fl.net_x + fl.net_R:
+        net.weights = [1.0] * 5
+    fl.compute(_state(), REF, 0.001)  # zero error: only the leakage acts
+    assert fl.net_x[0].weights == pytest.approx([0.5] * 5)  # 1 - 0.001 * 500
+    assert fl.net_R[1].weights == pytest.approx([0.7] * 5)  # 1 - 0.001 * 300
+    assert fl.net_x[1].weights == [1.0] * 5 and fl.net_R[0].weights == [1.0] * 5  # sigma 0: no decay
+
+
+def test_estimate_leakage_pulls_toward_the_reference_model():
+    for sigma, expect_m, expect_J in ((0.0, 3.0, 0.5), (2.0, 3.0 - 0.01 * 2.0 * 2.0, 0.5 - 0.01 * 2.0 * (0.5 - 0.125))):
+        fl = AdaptiveNeuroFirstLevel(_no_nets_cfg(sigma_m=sigma, sigma_J=sigma), np.array(RHO), 9.81)
+        fl.m_bar, fl.J_bar = [3.0] * 3, [0.5] * 3
+        fl.adapt([0.0] * 3, [0.0] * 3, [1.0] * 3, [1.0] * 3, 0.01)  # zero drive: Eqs. 10-11 give 0 below the max
+        assert fl.m_bar == pytest.approx([expect_m] * 3, rel=1e-15)
+        assert fl.J_bar[0] == pytest.approx(expect_J, rel=1e-15)
+    # below the reference the leakage raises the estimate
+    fl = AdaptiveNeuroFirstLevel(_no_nets_cfg(sigma_m=1.0), np.array(RHO), 9.81)
+    fl.m_bar = [0.5] * 3
+    fl.adapt([0.0] * 3, [0.0] * 3, [1.0] * 3, [1.0] * 3, 0.01)
+    assert fl.m_bar == pytest.approx([0.5 + 0.01 * 0.5] * 3)

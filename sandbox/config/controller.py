@@ -81,9 +81,19 @@ class NetworkConfig(Strict):
     widths: list[PositiveFloat] | None = None
     gamma_x: tuple[NonNegativeFloat, NonNegativeFloat, NonNegativeFloat] = (5000.0, 5000.0, 1000.0)
     gamma_R: tuple[NonNegativeFloat, NonNegativeFloat, NonNegativeFloat] = (1500.0, 1500.0, 100.0)
+    # Centres and widths of the rotational networks phi_bar_R only; None = the same as `centers` /
+    # `widths` (the paper gives one c_k, b_k list; choosing the centres is not a deviation).
+    rotational_centers: list[tuple[float, float]] | None = None
+    rotational_widths: list[PositiveFloat] | None = None
+    # Deviation (not in the paper): sigma-modification leakage on the weight laws, per axis,
+    # W_bar_dot = gamma (s hbar - sigma W_bar) (Eqs. 12-13 plus -gamma sigma W_bar). 0 = the paper.
+    sigma_x: tuple[NonNegativeFloat, NonNegativeFloat, NonNegativeFloat] = (0.0, 0.0, 0.0)
+    sigma_R: tuple[NonNegativeFloat, NonNegativeFloat, NonNegativeFloat] = (0.0, 0.0, 0.0)
 
     def __post_init__(self):
-        for name, values in (("centers", self.centers), ("widths", self.widths)):
+        for name, values in (("centers", self.centers), ("widths", self.widths),
+                             ("rotational_centers", self.rotational_centers),
+                             ("rotational_widths", self.rotational_widths)):
             if values is not None and len(values) != self.neurons:
                 raise ValueError(f"{name} needs {self.neurons} entries (networks.neurons); got {len(values)}")
 
@@ -103,6 +113,11 @@ class AdaptationConfig(Strict):
     bound: Literal["soft", "hard"] = "soft"
     m_min: PositiveFloat = 0.1
     J_min: PositiveVec3 = (0.01, 0.01, 0.01)
+    # Deviation (not in the paper): sigma-modification leakage of the estimates toward the reference
+    # model, m_bar_dot = (Eq. 10) - sigma_m (m_bar - m0'), J_bar_dot = (Eq. 11) - sigma_J (J_bar - J0')
+    # (1/s). 0 = the paper.
+    sigma_m: NonNegativeFloat = 0.0
+    sigma_J: NonNegativeFloat = 0.0
 
 
 class ControllerConfig(Strict):

@@ -32,9 +32,15 @@ class AdaptiveNeuroFirstLevel(GeometricFirstLevel):
         centers = net.centers if net.centers is not None else default_centers(net.neurons)
         widths = net.widths if net.widths is not None else default_widths(net.neurons)
         self.net_x = [RBFNetwork(centers, widths) for _ in AXES] if net.translational else None
-        self.net_R = [RBFNetwork(centers, widths) for _ in AXES] if net.rotational else None
+        # The rotational networks may have their own centres and widths (default: the same ones).
+        centers_R = net.rotational_centers if net.rotational_centers is not None else centers
+        widths_R = net.rotational_widths if net.rotational_widths is not None else widths
+        self.net_R = [RBFNetwork(centers_R, widths_R) for _ in AXES] if net.rotational else None
         self.gamma_x = [float(v) for v in net.gamma_x]
         self.gamma_R = [float(v) for v in net.gamma_R]
+        # sigma-modification leakage of Eqs. 12-13 (a deviation; 0 = the paper): leak = gamma * sigma.
+        self.leak_x = [g * float(sg) for g, sg in zip(self.gamma_x, net.sigma_x)]
+        self.leak_R = [g * float(sg) for g, sg in zip(self.gamma_R, net.sigma_R)]
         self.adaptation = ad
         self._hidden_x: list = [None] * 3
         self._hidden_R: list = [None] * 3
@@ -71,6 +77,10 @@ class AdaptiveNeuroFirstLevel(GeometricFirstLevel):
                 m = self.m_bar[j] + dt * mass_rate(self.m_bar[j], s_x[j], U_x[j], ad.eta_m, ad.s_m, ad.m_max)  # Eq. 10
                 J = self.J_bar[j] + dt * mass_rate(self.J_bar[j], e_Om[j], U_R[j], ad.eta_J, ad.s_J,
                                                    ad.J_max[j])  # Eq. 11
+                if ad.sigma_m > 0.0:  # Eq. 10 plus the leakage -sigma_m (m_bar - m0') (a deviation)
+                    m -= dt * ad.sigma_m * (self.m_bar[j] - self.m_ref)
+                if ad.sigma_J > 0.0:  # Eq. 11 plus the leakage -sigma_J (J_bar - J0') (a deviation)
+                    J -= dt * ad.sigma_J * (self.J_bar[j] - self.J_ref[j])
                 if ad.bound == "hard":
                     m = min(max(m, ad.m_min), ad.m_max)
                     J = min(max(J, ad.J_min[j]), ad.J_max[j])
@@ -79,9 +89,11 @@ class AdaptiveNeuroFirstLevel(GeometricFirstLevel):
             self.m_bar, self.J_bar = m_next, J_next
         for j in AXES:
             if self.net_x is not None:
-                self.net_x[j].step_weights(self.gamma_x[j] * s_x[j], self._hidden_x[j], dt)  # Eq. 12
+                self.net_x[j].step_weights(self.gamma_x[j] * s_x[j], self._hidden_x[j], dt,
+                                           self.leak_x[j])  # Eq. 12 (leak: sigma-modification, 0 = paper)
             if self.net_R is not None:
-                self.net_R[j].step_weights(self.gamma_R[j] * e_Om[j], self._hidden_R[j], dt)  # Eq. 13
+                self.net_R[j].step_weights(self.gamma_R[j] * e_Om[j], self._hidden_R[j], dt,
+                                           self.leak_R[j])  # Eq. 13 (leak: sigma-modification, 0 = paper)
 
 
 class AdaptiveNeuroController(GeometricController):

@@ -29,9 +29,17 @@ class RBFNetwork:
         """W^T hbar (Eq. 7)."""
         return sum(w * h for w, h in zip(weights, hidden))
 
-    def step_weights(self, rate_scale: float, hidden: list[float], dt: float) -> None:
-        """Explicit Euler on W_bar_dot = rate_scale * hbar (Eqs. 12-13 with rate_scale = gamma * signal)."""
-        self.weights = [w + dt * rate_scale * h for w, h in zip(self.weights, hidden)]
+    def step_weights(self, rate_scale: float, hidden: list[float], dt: float, leak: float = 0.0) -> None:
+        """Explicit Euler on W_bar_dot = rate_scale * hbar (Eqs. 12-13 with rate_scale = gamma * signal).
+
+        leak > 0 (a deviation, sigma-modification): W_bar_dot = rate_scale * hbar - leak * W_bar, with
+        leak = gamma * sigma (Eqs. 12-13 plus -gamma sigma W_bar). leak = 0 is the paper's law, computed
+        exactly as before."""
+        if leak == 0.0:
+            self.weights = [w + dt * rate_scale * h for w, h in zip(self.weights, hidden)]  # Eqs. 12-13
+        else:
+            self.weights = [w + dt * (rate_scale * h - leak * w)
+                            for w, h in zip(self.weights, hidden)]  # Eqs. 12-13 with sigma-modification
 
 
 def default_centers(neurons: int) -> list[tuple[float, float]]:
