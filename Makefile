@@ -1,5 +1,5 @@
 # The two commands a new user needs (README.md):
-#   make run    set up .venv and start the live web app (sandbox serve) on paper_group_b
+#   make run    set up .venv and start the live web app (sandbox serve) on paper_group_b_cable
 #   make test   set up .venv (plus Chromium and playwright for the browser test) and run the test suite
 PYTHON ?= python3
 VENV   ?= .venv
@@ -15,7 +15,7 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 run: $(STAMP)
-	$(VENV)/bin/sandbox serve scenarios/paper_group_b.yaml
+	$(VENV)/bin/sandbox serve scenarios/paper_group_b_cable.yaml
 
 # The browser test drives Debian's chromium through Playwright (installed by the test extra);
 # `playwright install` (a browser download) is never run: it fails on closed networks.

@@ -13,7 +13,7 @@ from pathlib import Path
 from sandbox.errors import ConfigError
 
 EXIT_OK, EXIT_DIVERGED, EXIT_BAD_INPUT = 0, 1, 2
-DEFAULT_WEB_SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "paper_group_b.yaml"
+DEFAULT_WEB_SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "paper_group_b_cable.yaml"
 
 
 def _progress_bar(total: int, label: str):

@@ -53,7 +53,7 @@ class AppState:
 
 
 class App:
-    def __init__(self, scenario: str | Path = REPO / "scenarios" / "paper_group_b.yaml", controller: str | None = None,
+    def __init__(self, scenario: str | Path = REPO / "scenarios" / "paper_group_b_cable.yaml", controller: str | None = None,
                  host: str = "127.0.0.1", port: int = 8080, duration: float = WEB_DURATION_S, server: bool = True,
                  runs_dir: str | Path = "runs", overrides: dict | None = None):
         """overrides: dotted scenario fields applied to every scenario the app builds (for
