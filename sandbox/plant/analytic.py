@@ -63,7 +63,8 @@ class AnalyticPlant:
         self._quad_force_b[:, 2] = self._rest_thrust(initial)
         self._quad_moment_b = np.zeros((n, 3))
         self._payload_force_b = np.zeros(3)
-        self._hold_payload_moment()  # zero payload moment, and the Inputs the dynamics read
+        self._payload_moment_in = np.zeros(3)
+        self._hold_payload_moment()  # and the Inputs the dynamics read
         self.thrust = self._quad_force_b[:, 2].tolist()
         self.moment = [(0.0, 0.0, 0.0)] * n
 
@@ -151,8 +152,7 @@ class AnalyticPlant:
 
     def _hold_payload_moment(self) -> None:
         """The payload force acts at the payload's own centre of mass, -c from the composite's."""
-        moment = getattr(self, "_payload_moment_in", np.zeros(3))
-        self._payload_moment_b = moment + cross(-self._c, self._payload_force_b)
+        self._payload_moment_b = self._payload_moment_in + cross(-self._c, self._payload_force_b)
         self._inputs = Inputs(quad_force=self._quad_force_b.tolist(), quad_moment=np.asarray(self._quad_moment_b).tolist(),
                               payload_force=tuple(self._payload_force_b.tolist()),
                               payload_moment=tuple(self._payload_moment_b.tolist()))
