@@ -6,17 +6,19 @@ docs/log-format.md. The file holds no wall-clock data and is written with fixed 
 the same scenario and seed give a byte-identical `log.npz` (its SHA-256 is a regression check).
 
 Memory. The runner writes each row straight into the current chunk (a (CHUNK_ROWS, width) float64
-table) through `slot()`; a full chunk is kept in memory, or, once the log outgrows
-`MEMORY_ROWS`, appended to a raw spill file beside the output, so a run's memory is bounded
-whatever its duration. `keep` instead holds only the newest rows (the web app's open-ended run,
-whose saved log then starts later than t = 0: `dropped` rows are gone). `channels` may select the channels written (the log
-section of a scenario): the table keeps every column, the stored chunks only the selected ones.
+table) through `slot()`. A full chunk is first shown to `observe` (the runner's metrics, which so
+see every control step), then stored: only every `every`-th row (the scenario's `log.rate_hz`) and
+only the selected channels (`log.channels`). Stored chunks stay in memory until the log outgrows
+`MEMORY_ROWS`; then every channel spills to a raw float64 file of its own in a temporary folder,
+and `write` streams each file into its NPZ entry in blocks, so neither the run nor the writing of a
+long log holds more than a few chunks. `keep` instead holds only the newest rows (the web app's
+open-ended run, whose saved log then starts later than t = 0: `dropped` rows are gone).
 """
 
 from __future__ import annotations
 
 import json
-import os
+import shutil
 import tempfile
 import zipfile
 from pathlib import Path
@@ -28,26 +30,35 @@ from sandbox.layout import Layout
 LOG_FORMAT_VERSION = 2
 _FIXED_ZIP_TIME = (1980, 1, 1, 0, 0, 0)
 CHUNK_ROWS = 1024
-MEMORY_ROWS = 65536  # beyond this many stored rows, chunks go to a spill file (about 0.2 GB at 400 columns)
+MEMORY_ROWS = 16384  # stored rows held in memory before spilling (about 26 MB at 200 columns)
+_WRITE_BLOCK_BYTES = 1 << 23  # 8 MB: the piece of a spilled channel read and written at a time
 
 
 class RunLog:
     def __init__(self, layouts: dict[str, Layout], keep: int | None = None, select: list[str] | None = None,
-                 spill_dir: str | Path | None = None, chunk: int = CHUNK_ROWS, memory_rows: int = MEMORY_ROWS):
-        """layouts: the groups in row order; keep: hold only about the newest `keep` rows (between
-        keep and keep + chunk); select: channel names to store (None: all); spill_dir: where a long
-        log spills (None: the system's temporary folder)."""
+                 every: int = 1, observe=None, spill_dir: str | Path | None = None, chunk: int = CHUNK_ROWS,
+                 memory_rows: int | None = None):
+        """layouts: the groups in row order; keep: hold only about the newest `keep` stored rows
+        (between keep and keep + chunk); select: channel names to store (None: all); every: store
+        every `every`-th row (row 0, every, 2 every, ...; the newest row is always readable);
+        observe: called with each chunk of full rows (all columns, every row) before it is stored;
+        spill_dir: where a long log spills (None: the system's temporary folder); memory_rows:
+        stored rows held in memory before spilling (None: MEMORY_ROWS)."""
+        self._spill: Path | None = None  # the folder of per-channel raw files (first: __del__ needs it)
         self.layouts = dict(layouts)
         self.keep = int(keep) if keep else None
+        self.every = max(int(every), 1)
+        self.observe = observe
         # With a window, chunks of half the window keep the held rows within [keep, 2 keep].
-        self.chunk_rows = max(int(chunk) if not self.keep else min(int(chunk), self.keep // 2), 1)
-        self.memory_rows = int(memory_rows)
+        self.chunk_rows = max(int(chunk) if not self.keep else min(int(chunk), self.keep * self.every // 2), 1)
+        self.memory_rows = int(MEMORY_ROWS if memory_rows is None else memory_rows)
         self._columns: dict[str, slice] = {}
         start = 0
         for g, lay in self.layouts.items():
             self._columns[g] = slice(start, start + lay.size)
             start += lay.size
         self.width = start
+        self.full_layout = Layout([f for lay in self.layouts.values() for f in lay.fields])
         self._group_of = {name: g for g, lay in self.layouts.items() for name in lay.slices}
         names = list(self._group_of) if select is None else list(select)
         unknown = [name for name in names if name not in self._group_of]
@@ -67,12 +78,13 @@ class RunLog:
         self._take = None if len(cols) == self.width else np.array(cols, dtype=np.int64)
         self.table = np.zeros((self.chunk_rows, self.width))  # the chunk being filled
         self.filled = 0  # rows of `table` in use
+        self.rows_written = 0  # full rows committed before the chunk being filled
+        self._newest: np.ndarray | None = None  # the newest full row, once its chunk is stored
         self._chunks: list[np.ndarray] = []  # stored chunks in memory (stored columns only)
         self._memory = 0  # rows in _chunks
         self._spill_dir = spill_dir
-        self._spill_path: Path | None = None
-        self._spilled = 0  # rows in the spill file
-        self.dropped = 0  # rows let go by `keep`
+        self._spilled = 0  # rows in each spill file
+        self.dropped = 0  # stored rows let go by `keep`
 
     # ------------------------------------------------------------------ writing
     def slot(self) -> int:
@@ -89,50 +101,94 @@ class RunLog:
         self.table[self.filled] = row
         self.commit()
 
+    def _on_grid(self, first: int, count: int) -> np.ndarray:
+        """Indices, within `count` rows starting at full row `first`, of the rows to store."""
+        return np.arange((-first) % self.every, count, self.every)
+
+    def _select(self, rows: np.ndarray, first: int) -> np.ndarray:
+        """The stored part of full rows starting at full row `first`: grid rows, stored columns."""
+        if self.every > 1:
+            rows = rows[self._on_grid(first, rows.shape[0])]
+        return rows.copy() if self._take is None else rows[:, self._take]
+
     def _store(self) -> None:
         rows = self.table[: self.filled]
-        stored = rows.copy() if self._take is None else rows[:, self._take]
+        if self.observe is not None:
+            self.observe(rows)
+        stored = self._select(rows, self.rows_written)
+        self._newest = rows[-1].copy() if (self.rows_written + self.filled - 1) % self.every else None
+        self.rows_written += self.filled
         self.filled = 0
         if self.keep:
             self._chunks.append(stored)
             self._memory += stored.shape[0]
-            while self._memory - self._chunks[0].shape[0] >= self.keep:
+            while self._chunks and self._memory - self._chunks[0].shape[0] >= self.keep:
                 self._memory -= self._chunks[0].shape[0]
                 self.dropped += self._chunks.pop(0).shape[0]
             return
-        if self._spill_path is None and self._memory + stored.shape[0] > self.memory_rows:
+        if self._spill is None and self._memory + stored.shape[0] > self.memory_rows:
             self._open_spill()
-        if self._spill_path is not None:
-            with open(self._spill_path, "ab") as f:
-                stored.tofile(f)
+        if self._spill is not None:
+            self._write_spill(stored, self._spilled)
             self._spilled += stored.shape[0]
         else:
             self._chunks.append(stored)
             self._memory += stored.shape[0]
 
+    def _spill_file(self, name: str) -> Path:
+        return self._spill / f"{name}.f64"
+
     def _open_spill(self) -> None:
-        """Move the chunks in memory to a raw float64 file (deleted with the log)."""
-        fd, name = tempfile.mkstemp(prefix="sandbox-log-", suffix=".f64", dir=self._spill_dir)
-        os.close(fd)
-        self._spill_path = Path(name)
-        with open(self._spill_path, "ab") as f:
-            for chunk in self._chunks:
-                chunk.tofile(f)
-        self._spilled = self._memory
+        """Move the chunks in memory to one raw float64 file per channel (deleted with the log)."""
+        self._spill = Path(tempfile.mkdtemp(prefix="sandbox-log-", dir=self._spill_dir))
+        for name, _ in self._stored_fields:
+            self._spill_file(name).touch()
+        for chunk in self._chunks:
+            self._write_spill(chunk, self._spilled)
+            self._spilled += chunk.shape[0]
         self._chunks, self._memory = [], 0
 
+    def _write_spill(self, stored: np.ndarray, at_row: int) -> None:
+        """Write stored rows into every channel's file from row `at_row` on (in place, so rows
+        written past the end by a read of the tail are overwritten by the next chunk)."""
+        for name, _ in self._stored_fields:
+            sl, shape = self.stored_layout.slices[name]
+            with open(self._spill_file(name), "r+b") as f:
+                f.seek(at_row * (sl.stop - sl.start) * 8)
+                np.ascontiguousarray(stored[:, sl]).tofile(f)
+
     def close(self) -> None:
-        if self._spill_path is not None:
-            self._spill_path.unlink(missing_ok=True)
-            self._spill_path = None
+        if self._spill is not None:
+            shutil.rmtree(self._spill, ignore_errors=True)
+            self._spill = None
 
     def __del__(self):
         self.close()
 
     # ------------------------------------------------------------------ reading
+    def _tail(self) -> np.ndarray:
+        """The stored part of the rows not yet in a stored chunk, plus the newest row if it is off
+        the grid (so a decimated log always ends with the run's last step)."""
+        rows = self.table[: self.filled]
+        tail = rows[self._on_grid(self.rows_written, self.filled)] if self.every > 1 else rows
+        newest = None
+        if self.filled and (self.rows_written + self.filled - 1) % self.every:
+            newest = rows[-1:]
+        elif not self.filled and self._newest is not None:
+            newest = self._newest[None, :]
+        if newest is not None:
+            tail = np.concatenate([tail, newest], axis=0)
+        return tail if self._take is None else tail[:, self._take]
+
     @property
     def size(self) -> int:
-        return self._spilled + self._memory + self.filled
+        """Rows a reader gets now (stored rows, the grid rows of the chunk being filled, the newest)."""
+        return self._spilled + self._memory + self._tail().shape[0]
+
+    @property
+    def spilled_rows(self) -> int:
+        """Stored rows in the spill files (0 while the log is held in memory)."""
+        return self._spilled
 
     @property
     def chunk(self) -> int:
@@ -143,38 +199,38 @@ class RunLog:
         """Rows held in memory: the chunk being filled and the stored chunks."""
         return self.chunk_rows + self._memory
 
-    def _stored_rows(self) -> np.ndarray:
-        """Every stored row (stored columns): a memory map of the spill file, or one array."""
-        tail = self.table[: self.filled]
-        tail = tail if self._take is None else tail[:, self._take]
-        parts = list(self._chunks) + [tail]
-        if self._spill_path is not None:
-            width = self.stored_layout.size
-            spilled = np.memmap(self._spill_path, dtype=np.float64, mode="r", shape=(self._spilled, width))
-            if not self._memory and not self.filled:
-                return spilled
-            parts = [spilled] + parts
-        return np.concatenate(parts, axis=0) if len(parts) > 1 else parts[0].copy()
+    def _spilled_with_tail(self, tail: np.ndarray) -> int:
+        """Write the tail past the spilled rows (without counting it) and return the rows to map."""
+        self._write_spill(tail, self._spilled)
+        return self._spilled + tail.shape[0]
+
+    def _spilled_channel(self, name: str, rows: int) -> np.ndarray:
+        sl, shape = self.stored_layout.slices[name]
+        return np.memmap(self._spill_file(name), dtype=np.float64, mode="r", shape=(rows,) + shape)
 
     def channels(self) -> dict[str, np.ndarray]:
-        """{name: (K, *shape)} for every stored channel."""
-        return self.stored_layout.unpack(self._stored_rows())
+        """{name: (K, *shape)} for every stored channel (memory maps once the log has spilled)."""
+        tail = self._tail()
+        if self._spill is not None:
+            rows = self._spilled_with_tail(tail)
+            return {name: self._spilled_channel(name, rows) for name, _ in self._stored_fields}
+        parts = list(self._chunks) + [tail]
+        return self.stored_layout.unpack(np.concatenate(parts, axis=0) if len(parts) > 1 else parts[0].copy())
 
     def channel(self, name: str, last: int | None = None) -> np.ndarray:
         """One channel, optionally only its last `last` rows (the web app's plots)."""
         if name not in self.stored_layout.slices:
             raise KeyError(name)
         sl, shape = self.stored_layout.slices[name]
-        pieces, need = [], last
-        g = self._group_of[name]
-        cols = self.layouts[g].slices[name][0]
-        base = self._columns[g].start
-        tail = self.table[: self.filled, base + cols.start: base + cols.stop]
+        tail = self._tail()[:, sl]
         if last is not None and tail.shape[0] >= last:
             rows = tail[tail.shape[0] - last:]
+        elif self._spill is not None:
+            total = self._spilled_with_tail(self._tail())
+            mapped = self._spilled_channel(name, total)
+            return np.array(mapped if last is None else mapped[max(total - last, 0):])
         else:
-            pieces.append(tail)
-            need = None if last is None else last - tail.shape[0]
+            pieces, need = [tail], None if last is None else last - tail.shape[0]
             for chunk in reversed(self._chunks):
                 if need is not None and need <= 0:
                     break
@@ -183,36 +239,69 @@ class RunLog:
                     part = part[max(part.shape[0] - need, 0):]
                     need -= part.shape[0]
                 pieces.append(part)
-            if self._spill_path is not None and (need is None or need > 0):
-                spilled = np.memmap(self._spill_path, dtype=np.float64, mode="r",
-                                    shape=(self._spilled, self.stored_layout.size))[:, sl]
-                pieces.append(spilled if need is None else spilled[max(self._spilled - need, 0):])
             rows = np.concatenate(pieces[::-1], axis=0)
         return rows.reshape((rows.shape[0],) + shape)
 
     def last(self, name: str) -> np.ndarray:
-        return self.channel(name, last=1)[0]
+        """The newest row's value of any channel, stored or not (the run's latest step)."""
+        if self.filled:
+            row = self.table[self.filled - 1]
+        elif self._newest is not None:
+            row = self._newest
+        elif self.rows_written:
+            row = self.table[self.chunk_rows - 1]  # the stored chunk's last row is still in the table
+        else:
+            raise KeyError(f"{name}: the log has no rows yet")
+        sl, shape = self.full_layout.slices[name]
+        return row[sl].reshape(shape).copy()
 
     def __contains__(self, name: str) -> bool:
         return name in self.stored_layout.slices
 
+    def write(self, path: Path, meta: dict) -> None:
+        """log.npz of the stored channels: `write_log`, with a spilled log streamed from its files."""
+        if self._spill is None:
+            write_log(path, self.channels(), meta)
+            return
+        rows = self._spilled_with_tail(self._tail())
+        sources = {name: (self._spill_file(name), (rows,) + shape) for name, shape in self._stored_fields}
+        write_log(path, {}, meta, spilled=sources)
 
-def write_log(path: Path, channels: dict[str, np.ndarray], meta: dict) -> None:
+
+def write_log(path: Path, channels: dict[str, np.ndarray], meta: dict, spilled: dict | None = None) -> None:
     """NPZ (a zip of .npy files) readable with `np.load`; `meta` is stored as JSON in `meta.npy`.
 
-    Each array is streamed into its zip entry (numpy writes a non-file stream in buffered pieces),
-    so a log backed by a memory-mapped spill file is written without being loaded whole."""
+    spilled: {name: (raw float64 file, shape)}, channels whose rows are read from their file in
+    blocks of about 8 MB and streamed into their entry, so a long log is written without being
+    loaded whole. The bytes are those `np.save` writes for the same array."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    entries = dict(sorted(channels.items()))
+    sources = {**channels, **(spilled or {})}
+    entries = {name: sources[name] for name in sorted(sources)}
     entries["meta"] = np.array(json.dumps({"log_format_version": LOG_FORMAT_VERSION, **meta}, sort_keys=True))
     with zipfile.ZipFile(path, "w", compression=zipfile.ZIP_DEFLATED) as archive:
-        for name, array in entries.items():
-            array = np.asarray(array)  # (ascontiguousarray would turn the 0-d meta string into 1-d)
+        for name, source in entries.items():
             info = zipfile.ZipInfo(f"{name}.npy", date_time=_FIXED_ZIP_TIME)
             info.compress_type = zipfile.ZIP_DEFLATED
+            if isinstance(source, tuple):
+                _write_spilled(archive, info, *source)
+                continue
+            array = np.asarray(source)  # (ascontiguousarray would turn the 0-d meta string into 1-d)
             with archive.open(info, mode="w", force_zip64=array.nbytes > 2**31 - 2**20) as entry:
                 np.lib.format.write_array(entry, array, allow_pickle=False)
+
+
+def _write_spilled(archive: zipfile.ZipFile, info: zipfile.ZipInfo, file: Path, shape: tuple[int, ...]) -> None:
+    """One .npy entry from a raw float64 file: np.save's header (format 1.0), then the rows."""
+    per_row = int(np.prod(shape[1:], dtype=np.int64))
+    nbytes = shape[0] * per_row * 8
+    header = {"descr": np.lib.format.dtype_to_descr(np.dtype(np.float64)), "fortran_order": False, "shape": shape}
+    block = max(_WRITE_BLOCK_BYTES // (8 * max(per_row, 1)), 1)
+    with archive.open(info, mode="w", force_zip64=nbytes > 2**31 - 2**20) as entry, open(file, "rb") as f:
+        np.lib.format.write_array_header_1_0(entry, header)
+        for start in range(0, shape[0], block):
+            count = min(block, shape[0] - start) * per_row
+            entry.write(np.fromfile(f, dtype=np.float64, count=count).tobytes())
 
 
 def read_log(path: Path) -> tuple[dict[str, np.ndarray], dict]:

@@ -15,6 +15,7 @@ numpy arrays; a step takes its rows by index. The arithmetic of every stage is c
 
 from __future__ import annotations
 
+import copy
 import enum
 import time
 from dataclasses import dataclass, field
@@ -24,9 +25,11 @@ import msgspec
 import numpy as np
 
 from sandbox.build import Assembly
+from sandbox.config.scenario import log_every
+from sandbox.errors import ConfigError
 from sandbox.layout import Layout
-from sandbox.log import RunLog, write_log
-from sandbox.metrics import compute_metrics
+from sandbox.log import RunLog
+from sandbox.metrics import MetricsAccumulator
 from sandbox.plant.inputs import payload_wrench, plant_wrenches, scaled_disturbances
 from sandbox.references import REFERENCE_LAYOUT
 from sandbox.runner_kernels import ATTITUDE, NON_FINITE, POSITION, TILT, divergence, write_row
@@ -110,8 +113,18 @@ class Runner:
         self.layouts["tunables"] = Layout([(f"tune_{name}", ()) for name in tunables])
         self.tunable_names = tunables
         self.tunable_row = np.array([controller.tunables.get(name) for name in tunables], dtype=float)
-        keep = int(log_keep_s * s.rates.control_hz) if log_keep_s else None
-        self.log = RunLog(self.layouts, keep=keep) if log else None
+        every = log_every(s)
+        keep = int(log_keep_s * s.rates.control_hz / every) if log_keep_s else None
+        self.metrics = MetricsAccumulator()  # sees every control step, whatever the log keeps
+        self.log = None
+        if log:
+            select = None if s.log.channels is None else ["t"] + [c for c in s.log.channels if c != "t"]
+            full = Layout([f for lay in self.layouts.values() for f in lay.fields])
+            try:
+                self.log = RunLog(self.layouts, keep=keep, select=select, every=every,
+                                  observe=lambda rows: self.metrics.add(full.unpack(rows)))
+            except KeyError as exc:
+                raise ConfigError("log.channels", exc.args[0]) from None
         self.timings = Timings()
         self.wall_s = 0.0
         d = s.divergence
@@ -323,7 +336,7 @@ class Runner:
         return self.result()
 
     def result(self) -> RunResult:
-        metrics = compute_metrics(self.log.channels()) if self.log is not None and self.log.size else {}
+        metrics = self._metrics()
         metrics["events"] = len(self.events)
         # The break events are the plant's (the log has the broken flags, not the tension at the break).
         metrics["cable_events"] = [dict(e) for e in self.a.plant.events]
@@ -342,9 +355,10 @@ class Runner:
         meta = {"scenario": msgspec.to_builtins(s), "controller": s.controller.name, "seed": s.seed,
                 "status": recorded, "reason": result.reason, "n_quadrotors": s.quadrotors.count,
                 "control_hz": s.rates.control_hz, "physics_hz": s.rates.physics_hz, "log_start_s": log_start,
+                "log_rate_hz": s.rates.control_hz / self.log.every if self.log is not None else None,
                 "events": self.events, **(extra_meta or {})}
         if self.log is not None:
-            write_log(out_dir / "log.npz", self.log.channels(), meta)
+            self.log.write(out_dir / "log.npz", meta)
         summary = {"status": recorded, "reason": result.reason, "t_end": result.t_end,
                    "controller": s.controller.name, "scenario": s.name, "seed": s.seed, "log_start_s": log_start,
                    **result.metrics, "final_estimates": self._final_estimates(), "wall_s": result.wall_s,
@@ -352,9 +366,17 @@ class Runner:
         (out_dir / "metrics.json").write_text(msgspec.json.format(msgspec.json.encode(summary), indent=2).decode() + "\n")
         return result
 
+    def _metrics(self) -> dict:
+        """The whole run's figures: the accumulated chunks and the rows not yet in one."""
+        if self.log is None or not (self.log.rows_written + self.log.filled):
+            return {}
+        acc = copy.deepcopy(self.metrics)
+        acc.add(self.log.full_layout.unpack(self.log.table[: self.log.filled]))
+        return acc.result()
+
     def _final_estimates(self) -> dict:
-        if self.log is None or not self.log.size:
+        if self.log is None or not (self.log.rows_written + self.log.filled):
             return {}
         return {name: self.log.last(name).tolist() for name in ("m_bar", "J_bar", "delta_x0_bar", "delta_R0_bar")
-                if name in self.log}
+                if name in self.log.full_layout.slices}
 

@@ -24,7 +24,7 @@ TRAJECTORY_TYPES = ["hover", "min_jerk", "circle", "lissajous"]
 TERM_TYPES = ["constant", "sine", "noise", "expression"]
 EXPRESSION_NAMES = ["t", "pi", "e", "sin", "cos", "exp", "sqrt", "clip"]  # a sample of the whitelist
 TOP_LEVEL = ["name", "duration_s", "rates", "payload", "quadrotors", "cables", "plant", "controller",
-             "trajectory", "disturbances", "divergence", "actuation", "aerodynamics", "wind", "sensing", "estimation"]
+             "trajectory", "disturbances", "divergence", "actuation", "aerodynamics", "wind", "sensing", "estimation", "log"]
 CIRCLE = "trajectory: {type: circle, center_m: [0, 0, 1], radius_m: 1, period_s: 10"
 
 
@@ -309,6 +309,16 @@ CASES = [
          "estimation.initial_attitude_std_deg", ("<= 180", "got 200")),
     Case("initial-angular-velocity-std-list", "estimation: {initial_angular_velocity_std_rad_s: [1, 2]}\n",
          "estimation.initial_angular_velocity_std_rad_s", ("expected float, got array",)),
+    # --- the log section
+    Case("log-rate-not-dividing", "log: {rate_hz: 7}\n", "log.rate_hz", ("must divide rates.control_hz (500)",
+                                                                       "allowed:", "250", "got 7")),
+    Case("log-rate-above-control", "log: {rate_hz: 1000}\n", "log.rate_hz", ("must divide", "got 1000")),
+    Case("log-rate-zero", "log: {rate_hz: 0}\n", "log.rate_hz", ("> 0",)),
+    Case("log-channel-unknown", "log: {channels: [x0, tenshun]}\n", "log.channels",
+         ("unknown log channels ['tenshun']", "allowed:", "x0", "tension")),
+    Case("log-channel-twice", "log: {channels: [x0, x0]}\n", "log.channels", ("names x0 twice",)),
+    Case("log-channels-empty", "log: {channels: []}\n", "log.channels", ("length >= 1",)),
+    Case("log-unknown-key", "log: {rate: 50}\n", "log.rate", ("unknown field", "allowed:", "rate_hz", "channels")),
     # --- the command line
     Case("set-without-equals", "{}\n", "--set", ("FIELD.PATH=VALUE",), ("--set", "payload.mass_kg")),
 ]

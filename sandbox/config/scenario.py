@@ -96,6 +96,18 @@ class DelayConfig(Strict):
     steps: Annotated[int, msgspec.Meta(ge=0, le=500)] = 0
 
 
+class LogConfig(Strict):
+    """What `log.npz` keeps (docs/log-format.md). The metrics in metrics.json always see every
+    control step, whatever is kept here.
+
+    rate_hz: keep every (control_hz / rate_hz)-th row (it must divide rates.control_hz), plus the
+    run's last row; None keeps every control step. channels: the channel names to keep ("t" is
+    always kept); None keeps them all."""
+
+    rate_hz: PositiveFloat | None = None
+    channels: Annotated[list[str], msgspec.Meta(min_length=1)] | None = None
+
+
 class Scenario(Strict):
     name: str = "unnamed"
     description: str = ""
@@ -118,6 +130,7 @@ class Scenario(Strict):
     sensing: SensingConfig = SensingConfig()
     estimation: EstimationConfig = EstimationConfig()
     delay: DelayConfig = DelayConfig()
+    log: LogConfig = LogConfig()
     # What each episode of a learning environment draws from its seed (sandbox/envs); `sandbox run`
     # ignores it and runs the values as written.
     randomize: RandomizeConfig = RandomizeConfig()
@@ -156,6 +169,7 @@ def validate_consistency(s: Scenario) -> None:
                           "part: the frozen turbulence field moves past at this speed (a number > 0 m/s)")
     _validate_sensing(s)
     _validate_randomize(s)
+    _validate_log(s)
     points = s.cables.attachment_points_m
     if points is not None and len(points) != n:
         raise ConfigError("cables.attachment_points_m", f"needs {n} points (quadrotors.count); got {len(points)}")
@@ -186,6 +200,23 @@ def _validate_sensing(s: Scenario) -> None:
     if abs(steps - round(steps)) > 1e-9:
         raise ConfigError("sensing.mocap.latency_s", f"must be a whole number of control steps (a multiple of "
                           f"1/rates.control_hz = {1.0 / hz:g} s); got {s.sensing.mocap.latency_s}")
+
+
+def log_every(s: Scenario) -> int:
+    """Control steps per logged row (1 without log.rate_hz)."""
+    return 1 if s.log.rate_hz is None else int(round(s.rates.control_hz / s.log.rate_hz))
+
+
+def _validate_log(s: Scenario) -> None:
+    hz, rate = s.rates.control_hz, s.log.rate_hz
+    if rate is not None and (rate > hz or abs(hz / rate - round(hz / rate)) > 1e-9):
+        divisors = [d for d in range(1, hz + 1) if hz % d == 0][-12:]
+        raise ConfigError("log.rate_hz", f"must divide rates.control_hz ({hz}); allowed: null (every step) or "
+                          f"{', '.join(map(str, divisors))} (or any {hz}/k); got {rate:g}")
+    channels = s.log.channels or []
+    twice = sorted({c for c in channels if channels.count(c) > 1})
+    if twice:
+        raise ConfigError("log.channels", f"names {', '.join(twice)} twice; name each channel once")
 
 
 def _validate_randomize(s: Scenario) -> None:

@@ -76,6 +76,7 @@ FIELDS: dict[str, tuple[str, str]] = {
     "wind.turbulence.altitude_m": ("Dryden reference altitude", "m"),
     "wind.turbulence.advection_speed_mps": ("turbulence advection speed", "m/s"),
     "wind.turbulence.seed_offset": ("turbulence seed offset", "-"),
+    "log.rate_hz": ("saved log rate", "Hz"),
     "sensing.mocap.rate_hz": ("motion-capture rate", "Hz"),
     "sensing.mocap.position_noise_m": ("motion-capture position noise (1 sigma)", "m"),
     "sensing.mocap.angle_noise_deg": ("motion-capture angle noise (1 sigma)", "deg"),

@@ -15,7 +15,7 @@ import dataclasses
 import itertools
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Annotated, Any
+from typing import Annotated, Any, Literal
 
 import msgspec
 import numpy as np
@@ -43,6 +43,10 @@ class SweepFile(msgspec.Struct, forbid_unknown_fields=True, kw_only=True, frozen
     set: dict[str, Any] = {}
     name: str = "sweep"
     description: str = ""
+    # What each run's log.npz keeps: `decimated` (the default) about SWEEP_LOG_RATE_HZ rows per
+    # second, so a 1,000-run study stays small; `full` every control step. metrics.json sees every
+    # step either way. A `set` or an axis of log.rate_hz overrides it.
+    log: Literal["decimated", "full"] = "decimated"
 
 
 @dataclass(frozen=True)
@@ -95,6 +99,14 @@ def axis_values(axis: Axis, where: str) -> list:
     return [float(v) for v in np.random.default_rng(axis.seed).uniform(lo, hi, axis.samples)]
 
 
+SWEEP_LOG_RATE_HZ = 10  # a 20 s run of three quadrotors then writes about 0.3 MB of log
+
+
+def decimated_rate(control_hz: int) -> int:
+    """The largest rate <= SWEEP_LOG_RATE_HZ that divides the control rate (log.rate_hz must)."""
+    return max(d for d in range(1, SWEEP_LOG_RATE_HZ + 1) if control_hz % d == 0)
+
+
 def resolve_base(base: str, sweep_dir: Path | None, what: str = "sweep") -> Path:
     candidates = [Path(base)] if Path(base).is_absolute() else [
         *([sweep_dir / base] if sweep_dir else []), REPO / base, Path.cwd() / base]
@@ -126,8 +138,11 @@ def load_sweep(source: str | Path | dict, what: str = "sweep") -> Sweep:
     combos = list(itertools.product(*grids))
     width = max(4, len(str(len(combos) - 1)))
     runs = [Run(k, f"r{k:0{width}d}", dict(zip(fields, combo))) for k, combo in enumerate(combos)]
-    sweep = Sweep(spec.name, base, spec.duration_s, fields, runs, dict(spec.set))
     scenario = read_yaml_mapping(base, "scenario")  # parsed once: YAML parsing is most of a load's ~40 ms
+    fixed = dict(spec.set)
+    if what == "sweep" and spec.log == "decimated" and "log.rate_hz" not in fixed and "log.rate_hz" not in fields:
+        fixed["log.rate_hz"] = decimated_rate(load_scenario(scenario).rates.control_hz)
+    sweep = Sweep(spec.name, base, spec.duration_s, fields, runs, fixed)  # parsed once: YAML parsing is most of a load's ~40 ms
     for run in runs:  # fail fast: every scenario is valid before any simulation starts
         try:
             load_scenario(scenario, sweep.overrides(run))
