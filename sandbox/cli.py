@@ -10,7 +10,7 @@ import json
 import sys
 from pathlib import Path
 
-from sandbox.config.controller import CONTROLLER_NAMES
+from sandbox.control.registry import BUILTIN, controller_names, is_known
 from sandbox.errors import ConfigError
 
 EXIT_OK, EXIT_DIVERGED, EXIT_BAD_INPUT = 0, 1, 2
@@ -202,11 +202,11 @@ def cmd_compare(args) -> int:
     if args.plant:
         overrides["plant.type"] = args.plant
     controllers = [c.strip() for c in args.controllers.split(",") if c.strip()]
-    allowed = ", ".join(CONTROLLER_NAMES)
+    allowed = ", ".join(controller_names())
     if not controllers:
         raise ConfigError("--controllers", f"name at least one controller; allowed: {allowed}")
     for name in controllers:
-        if name not in CONTROLLER_NAMES:
+        if not is_known(name):
             raise ConfigError("--controllers", f"unknown controller '{name}'; allowed: {allowed}")
         if controllers.count(name) > 1:  # both runs would write DIR/<name>/
             raise ConfigError("--controllers", f"'{name}' is named twice; allowed: {allowed}")
@@ -332,7 +332,8 @@ class _Parser(argparse.ArgumentParser):
 
 SCENARIO_HELP = ("scenario file (YAML, docs/scenarios.md); a name not found from here is looked up in the "
                  "repository, then in its scenarios/ folder, e.g. circle.yaml")
-CONTROLLER_HELP = f"controller: {' or '.join(CONTROLLER_NAMES)} (default: the scenario's controller.name)"
+CONTROLLER_HELP = (f"controller: {', '.join(controller_names())}, or the import path of one of your own "
+                   "(docs/your-controller.md); default: the scenario's controller.name")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -356,8 +357,9 @@ def build_parser() -> argparse.ArgumentParser:
     run.set_defaults(func=cmd_run)
     compare = sub.add_parser("compare", help="run several controllers on one scenario; report.md and paper-style figures")
     compare.add_argument("scenario", help=SCENARIO_HELP)
-    compare.add_argument("--controllers", default=",".join(CONTROLLER_NAMES),
-                         help=f"comma-separated, from: {', '.join(CONTROLLER_NAMES)} (default: all of them)")
+    compare.add_argument("--controllers", default=",".join(BUILTIN),
+                         help=f"comma-separated, from: {', '.join(controller_names())} or import paths of your own "
+                              "(default: baseline,adaptive_neuro)")
     compare.add_argument("--out", required=True, help="output folder; one subfolder per controller")
     compare.add_argument("--plant", choices=["pybullet", "payload_only", "analytic"], help="override plant.type")
     compare.add_argument("--set", action="append", metavar="FIELD=VALUE", help="override a scenario field")

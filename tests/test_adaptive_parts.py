@@ -13,7 +13,7 @@ from sandbox.control import first_level as fl
 from sandbox.control.geometric import CB_AT, FL_AT, HORIZONTAL_ETA_M, ControllerModel
 from sandbox.control.lyapunov import solve_lyapunov, translational_lambda
 from sandbox.control.rbf import default_centers, default_widths, gain_at_zero, hidden_layer, network_output
-from sandbox.control.registry import CONTROLLERS
+from sandbox.control.registry import controller_class
 
 RHO = [(0.5, 0.0, 0.1), (-0.25, 0.433, 0.1), (-0.25, -0.433, 0.1)]
 EYE = np.eye(3)
@@ -34,7 +34,7 @@ def paper(**sections) -> ControllerConfig:
 def make(cfg: ControllerConfig):
     model = ControllerModel(rho=np.array(RHO), cable_length=np.ones(3), quad_mass=np.full(3, 0.755),
                             quad_inertia=np.tile([0.082, 0.0845, 0.1377], (3, 1)), gravity=9.81)
-    return CONTROLLERS[cfg.name](cfg, model, 0.002)
+    return controller_class(cfg.name)(cfg, model, 0.002)
 
 
 def first_level_step(c, e_x=(0.0, 0.0, 0.0), e_v=(0.0, 0.0, 0.0), Omega0=(0.0, 0.0, 0.0), q=None, dt=0.002):

@@ -193,12 +193,12 @@ def test_every_positional_argument_has_help():
 
 
 def test_the_controller_options_list_every_controller():
-    from sandbox.config.controller import CONTROLLER_NAMES
+    from sandbox.control.registry import controller_names
 
     _, commands = _subcommands()
     options = [(name, a) for name, p in commands.items() for a in p._actions
                if {"--controller", "--controllers"} & set(a.option_strings)]
     assert {name for name, _ in options} == {"run", "compare", "serve"}
     for name, action in options:
-        for controller in CONTROLLER_NAMES:
+        for controller in controller_names():
             assert controller in action.help, f"sandbox {name} {action.option_strings[0]}: {action.help}"

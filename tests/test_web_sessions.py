@@ -248,7 +248,7 @@ def test_replay_app_draws_each_log_at_the_scrubbed_time(tmp_path):
      "error: --replay: plays a saved log as it was; drop --controller"),
     (["serve", "--port", "0", "--atlas", "{tmp}"], "error: --atlas: no atlas.json and no cells.csv in {tmp}"),
     (["serve", "--port", "0", "--compare", "pid"], "error: --compare: unknown controller 'pid'; allowed: baseline, "
-                                                   "adaptive_neuro"),
+                                                   "adaptive_neuro, team_pd"),
     (["serve", "--port", "0", "--compare", "baseline"],
      "error: --compare: side by side needs another controller than baseline; allowed: adaptive_neuro"),
     (["run", "--replay-events", "{tmp}"], "error: --replay-events: no log.npz in {tmp}"),

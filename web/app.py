@@ -31,7 +31,7 @@ from pathlib import Path
 import numpy as np
 
 from sandbox.api import make_runner
-from sandbox.config.controller import CONTROLLER_NAMES
+from sandbox.control.registry import controller_names
 from sandbox.config.load import find_scenario
 from sandbox.errors import ConfigError
 from sandbox.runner import ExitStatus
@@ -404,7 +404,7 @@ class App:
                                          log_keep_s=WEB_LOG_KEEP_S))
             if compare is not None and compare == lanes[0].a.scenario.controller.name:
                 raise ValueError(f"side by side needs another controller than {compare}; allowed: "
-                                 f"{', '.join(n for n in CONTROLLER_NAMES if n != compare)}")
+                                 f"{', '.join(n for n in controller_names() if n != compare)}")
         except BaseException:
             for r in lanes:
                 r.a.plant.close()

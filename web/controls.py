@@ -14,7 +14,7 @@ from __future__ import annotations
 import threading
 from dataclasses import replace
 
-from sandbox.config.controller import CONTROLLER_NAMES
+from sandbox.control.registry import controller_names
 from web.settings import AMPLITUDE, SPEEDS, knob_value
 
 # The page's own frame rate, counted with requestAnimationFrame in the browser and written into the
@@ -103,8 +103,8 @@ class Controls:
             self.step = gui.add_button("Single step")
             self.reset = gui.add_button("Reset")
             self.speed = gui.add_dropdown("Speed", tuple(SPEEDS), initial_value="x1")
-            self.controller = gui.add_dropdown("Controller", CONTROLLER_NAMES, initial_value=app.controller_name)
-            self.compare = gui.add_dropdown("Side by side", (COMPARE_NONE, *CONTROLLER_NAMES),
+            self.controller = gui.add_dropdown("Controller", tuple(controller_names()), initial_value=app.controller_name)
+            self.compare = gui.add_dropdown("Side by side", (COMPARE_NONE, *controller_names()),
                                             initial_value=app.compare_name or COMPARE_NONE,
                                             hint="a second controller on the same scenario, seed and disturbances, "
                                                  "stepped together: ghosted in the scene, dashed in the plots")

@@ -15,7 +15,7 @@ import math
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-from sandbox.config.controller import CONTROLLER_NAMES
+from sandbox.control.registry import allowed_text, is_known
 
 SPEEDS = {"x0.25": 0.25, "x0.5": 0.5, "x1": 1.0, "x2": 2.0, "x4": 4.0, "max": None}  # None: as fast as possible
 DISTURBANCE_MAX = 3.0
@@ -107,8 +107,8 @@ def mass_range(scenario_mass: float) -> tuple[float, float]:
 
 
 def check_controller(name: str) -> str:
-    if name not in CONTROLLER_NAMES:
-        raise ValueError(f"unknown controller '{name}'; allowed: {', '.join(CONTROLLER_NAMES)}")
+    if not is_known(name):
+        raise ValueError(f"unknown controller '{name}'; allowed: {allowed_text(quoted=False)}")
     return name
 
 

@@ -24,12 +24,12 @@ from typing import Annotated, Any, Literal
 import msgspec
 import numpy as np
 
-from sandbox.config.controller import CONTROLLER_NAMES
+from sandbox.control.registry import BUILTIN
 from sandbox.config.load import convert, read_yaml_mapping
 from sandbox.errors import ConfigError
 from sandbox.sweep.spec import Sweep, load_sweep, resolve_base
 
-ControllerName = Literal[CONTROLLER_NAMES]  # type: ignore[valid-type]
+ControllerName = Literal[tuple(BUILTIN)]  # type: ignore[valid-type]
 Count = Annotated[int, msgspec.Meta(ge=1, le=10000)]
 Seed = Annotated[int, msgspec.Meta(ge=0)]
 OWN_FIELDS = {"seed": "seeds", "controller.name": "controllers"}  # swept by the atlas itself

@@ -6,13 +6,12 @@ at 5.5 s when the quadrotor moments saturated); kw = 30 (damping ratio 1.5) does
 
 from __future__ import annotations
 
-from typing import Annotated, Literal
+from typing import Annotated, Any, Literal
 
 import msgspec
 
 from sandbox.config.types import NonNegativeFloat, PositiveFloat, PositiveVec3, Strict
 
-CONTROLLER_NAMES = ("baseline", "adaptive_neuro")
 
 
 class ReferenceModel(Strict):
@@ -183,7 +182,12 @@ class AdaptationConfig(Strict):
 
 
 class ControllerConfig(Strict):
-    name: Literal["baseline", "adaptive_neuro"] = "baseline"
+    # A built-in (`baseline`, `adaptive_neuro`) or a declared or registered controller of your own,
+    # by name or import path (sandbox/control/registry.py, docs/your-controller.md).
+    name: str = "baseline"
+    # A controller of your own takes its settings here, validated by its Settings struct; the
+    # built-ins take theirs from the sections below and refuse this one.
+    settings: dict[str, Any] = {}
     reference: ReferenceModel = ReferenceModel()
     payload: PayloadGains = PayloadGains()
     integral: IntegralGains = IntegralGains()

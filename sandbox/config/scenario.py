@@ -170,6 +170,7 @@ def validate_consistency(s: Scenario) -> None:
     _validate_sensing(s)
     _validate_randomize(s)
     _validate_log(s)
+    _validate_controller(s)
     points = s.cables.attachment_points_m
     if points is not None and len(points) != n:
         raise ConfigError("cables.attachment_points_m", f"needs {n} points (quadrotors.count); got {len(points)}")
@@ -200,6 +201,23 @@ def _validate_sensing(s: Scenario) -> None:
     if abs(steps - round(steps)) > 1e-9:
         raise ConfigError("sensing.mocap.latency_s", f"must be a whole number of control steps (a multiple of "
                           f"1/rates.control_hz = {1.0 / hz:g} s); got {s.sensing.mocap.latency_s}")
+
+
+def _validate_controller(s: Scenario) -> None:
+    """The name must be a built-in, declared or registered controller; a controller of your own
+    gets its settings validated now, so a sweep fails before any run starts."""
+    from sandbox.control import registry
+
+    name = s.controller.name
+    if not registry.is_known(name):
+        raise ConfigError("controller.name", f"unknown controller '{name}'; allowed: {registry.allowed_text()}")
+    if registry.is_builtin(name):
+        if s.controller.settings:
+            raise ConfigError("controller.settings", f"'{name}' takes its settings from the controller sections "
+                              "(docs/scenarios.md); controller.settings is for a controller of your own (allowed "
+                              "here: {})")
+        return
+    registry.settings_of(registry.controller_class(name), s.controller.settings)
 
 
 def log_every(s: Scenario) -> int:

@@ -24,6 +24,7 @@ import numpy as np
 
 from sandbox.build import assemble, attachment_points
 from sandbox.config.load import find_scenario, load_scenario, read_yaml_mapping
+from sandbox.control.registry import is_builtin
 from sandbox.conventions import STANDARD_GRAVITY
 from sandbox.envs.options import EnvOptions, parse_options
 from sandbox.envs.randomize import draw_overrides
@@ -117,7 +118,7 @@ class CableTransportEnv(gym.Env):
         a = assemble(s)
         mode = self.options.action
         if mode == "residual":
-            if not hasattr(a.controller, "wrench_offset"):
+            if not is_builtin(s.controller.name):  # the geometric controllers take the residual (wrench_offset)
                 a.plant.close()
                 raise ConfigError("controller.name", f"'{s.controller.name}' takes no residual wrench; the "
                                   "residual action needs a geometric controller (baseline, adaptive_neuro)")
