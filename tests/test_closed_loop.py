@@ -57,10 +57,13 @@ def test_unstable_scenario_diverges_with_a_reason_and_keeps_its_log(tmp_path):
     # Lee 2010's attitude gains (kR 8.81 N m, kOmega 2.54 N m s on this vehicle, i.e. 8.81 / J and
     # 2.54 / J per axis) are too slow for the cable loop above them: the shared notes saw the loop
     # diverge in 2.3 s. The run must stop as diverged, say why, and keep what it logged.
+    # The cable level's saturated correction (controller.cable.max_correction, default 5 rad/s^2)
+    # rescues this loop, so it is switched off here to keep the unstable case.
     J = np.array([0.0820, 0.0845, 0.1377])
     result, runner = simulate(SCENARIOS / "circle.yaml", duration=10.0, out=tmp_path,
                               overrides={"controller.attitude.kR": (8.81 / J).tolist(),
-                                         "controller.attitude.kOmega": (2.54 / J).tolist()})
+                                         "controller.attitude.kOmega": (2.54 / J).tolist(),
+                                         "controller.cable.max_correction": 0.0})
     assert result.status.value == "diverged"
     assert result.reason and result.t_end < 10.0
     import json

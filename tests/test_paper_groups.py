@@ -90,27 +90,45 @@ def test_cable_plant_ratios_against_the_baseline(cable_plant):
         assert ratio(runs, "att_rms_deg") <= 0.5
 
 
+NO_NETWORKS = {"controller.networks.translational": False, "controller.networks.rotational": False}
+B_SEEDS = range(1, 7)  # seeds other than the scenario's 12: group B's outcome depends on them
+
+
 @pytest.fixture(scope="module")
 def without_networks():
-    """The ablation's 'estimate laws only' column (docs/reproduction.md): both network families off."""
+    """The ablation's 'estimate laws only' column (docs/reproduction.md): both network families
+    off, A and C at the scenario seed."""
     out = {}
-    for group in "abc":
+    for group in "ac":
         result, _ = simulate(SCENARIOS / f"paper_group_{group}_cable.yaml", controller="adaptive_neuro",
-                             overrides={"controller.networks.translational": False,
-                                        "controller.networks.rotational": False})
+                             overrides=NO_NETWORKS)
         assert result.status.value == "completed", f"{group}: {result.reason}"
         out[group] = result.metrics
     return out
 
 
-def test_ablation_what_the_networks_buy_on_the_cable_plant(cable_plant, without_networks):
+def test_ablation_what_the_networks_buy_in_a_and_c(cable_plant, without_networks):
     """What docs/reproduction.md says of the networks: in A they change the position error by less
-    than 5 %; in B they take at least 5 % off it; in C at least 10 % off the attitude error."""
+    than 5 %; in C they take at least 10 % off the attitude error."""
     group, runs = cable_plant
+    if group == "b":
+        return  # B over seeds: the next test
     full, no_nets = runs["adaptive_neuro"][0].metrics, without_networks[group]
     if group == "a":
         assert abs(full["pos_rms_m"] / no_nets["pos_rms_m"] - 1.0) < 0.05
-    elif group == "b":
-        assert full["pos_rms_m"] <= 0.95 * no_nets["pos_rms_m"]
     else:
         assert full["att_rms_deg"] <= 0.9 * no_nets["att_rms_deg"]
+
+
+def test_ablation_in_b_the_networks_cost_the_seeds_the_estimate_laws_fly():
+    """Group B over seeds 1-6: the estimate laws alone complete every seed within 2 % of one error;
+    with the networks on as well, the run diverges on most of them (docs/reproduction.md)."""
+    laws, both = [], []
+    for seed in B_SEEDS:
+        laws.append(simulate(SCENARIOS / "paper_group_b_cable.yaml", controller="adaptive_neuro", seed=seed,
+                             overrides=NO_NETWORKS)[0])
+        both.append(simulate(SCENARIOS / "paper_group_b_cable.yaml", controller="adaptive_neuro", seed=seed)[0])
+    assert all(r.status.value == "completed" for r in laws), [(r.status.value, r.reason) for r in laws]
+    errors = [r.metrics["pos_rms_m"] for r in laws]
+    assert max(errors) <= 1.02 * min(errors) and max(errors) < 0.4  # the baseline's is 0.88-0.89 m
+    assert sum(r.status.value == "diverged" for r in both) >= 4, [r.status.value for r in both]

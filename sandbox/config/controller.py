@@ -72,8 +72,11 @@ class CableGains(Strict):
 
     kq: PositiveFloat = 100.0
     kw: PositiveFloat = 30.0
-    # Saturation of the direction correction -kq e_q - kw e_w as a vector, rad/s^2; 0 = none.
-    max_correction: NonNegativeFloat = 0.0
+    # Saturation of the direction correction -kq e_q - kw e_w as a vector, rad/s^2; 0 = none. The
+    # default 5 (about g/2 of lateral acceleration asked of a quadrotor on a 1 m cable) keeps a light
+    # payload's quadrotors from turning over when it is pushed: without it a steady 2 N push on
+    # hover's 1 kg payload diverged the baseline in 2.1 s (docs/reproduction.md, the cable level).
+    max_correction: NonNegativeFloat = 5.0
     # Fastest turn of the commanded cable direction q_d, rad/s; 0 = none (q_d follows mu_d at once).
     max_direction_rate: NonNegativeFloat = 0.0
     # Lee 2018's feed-forward of the desired cable rate omega_d: `none`, `difference` (the turn of q_d
