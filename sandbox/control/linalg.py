@@ -10,20 +10,8 @@ the same numbers and the same seed gives the same bits.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from sandbox.jit import jit
-
-
-@jit
-def dot(a, b):
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-
-
-@jit
-def norm(a):
-    return math.sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2])
 
 
 @jit
@@ -74,104 +62,6 @@ def vee_antisym(m):
 
 
 # ----------------------------------------------------------------------------- stacked rows (n, 3)
-@jit
-def dot_rows(a, b):
-    """(n,) row-wise a_i . b_i"""
-    n = a.shape[0]
-    out = np.empty(n)
-    for i in range(n):
-        out[i] = a[i, 0] * b[i, 0] + a[i, 1] * b[i, 1] + a[i, 2] * b[i, 2]
-    return out
-
-
-@jit
-def norm_rows(a):
-    n = a.shape[0]
-    out = np.empty(n)
-    for i in range(n):
-        out[i] = math.sqrt(a[i, 0] * a[i, 0] + a[i, 1] * a[i, 1] + a[i, 2] * a[i, 2])
-    return out
-
-
-@jit
-def cross_rows(a, b):
-    """(n, 3) row-wise a_i x b_i"""
-    n = a.shape[0]
-    out = np.empty((n, 3))
-    for i in range(n):
-        out[i, 0] = a[i, 1] * b[i, 2] - a[i, 2] * b[i, 1]
-        out[i, 1] = a[i, 2] * b[i, 0] - a[i, 0] * b[i, 2]
-        out[i, 2] = a[i, 0] * b[i, 1] - a[i, 1] * b[i, 0]
-    return out
-
-
-@jit
-def scale_rows(k, a):
-    """(n, 3) rows a_i scaled by k_i"""
-    n = a.shape[0]
-    out = np.empty((n, 3))
-    for i in range(n):
-        for c in range(3):
-            out[i, c] = k[i] * a[i, c]
-    return out
-
-
-@jit
-def rotate_rows(m, a):
-    """(n, 3) rows m a_i, one rotation for all rows"""
-    n = a.shape[0]
-    out = np.empty((n, 3))
-    for i in range(n):
-        for r in range(3):
-            out[i, r] = m[r, 0] * a[i, 0] + m[r, 1] * a[i, 1] + m[r, 2] * a[i, 2]
-    return out
-
-
-@jit
-def rotate_rows_t(m, a):
-    """(n, 3) rows m^T a_i, one rotation for all rows"""
-    n = a.shape[0]
-    out = np.empty((n, 3))
-    for i in range(n):
-        for c in range(3):
-            out[i, c] = m[0, c] * a[i, 0] + m[1, c] * a[i, 1] + m[2, c] * a[i, 2]
-    return out
-
-
-@jit
-def project_rows(q, a):
-    """(n, 3) rows (q_i q_i^T) a_i: the component of a_i along the unit vector q_i"""
-    n = q.shape[0]
-    out = np.empty((n, 3))
-    for i in range(n):
-        k = q[i, 0] * a[i, 0] + q[i, 1] * a[i, 1] + q[i, 2] * a[i, 2]
-        for c in range(3):
-            out[i, c] = k * q[i, c]
-    return out
-
-
-@jit
-def mat_vec_rows(m, a):
-    """(n, 3) rows m_i a_i, one rotation per row (m: (n, 3, 3))"""
-    n = a.shape[0]
-    out = np.empty((n, 3))
-    for i in range(n):
-        for r in range(3):
-            out[i, r] = m[i, r, 0] * a[i, 0] + m[i, r, 1] * a[i, 1] + m[i, r, 2] * a[i, 2]
-    return out
-
-
-@jit
-def mat_t_vec_rows(m, a):
-    """(n, 3) rows m_i^T a_i (m: (n, 3, 3))"""
-    n = a.shape[0]
-    out = np.empty((n, 3))
-    for i in range(n):
-        for c in range(3):
-            out[i, c] = m[i, 0, c] * a[i, 0] + m[i, 1, c] * a[i, 1] + m[i, 2, c] * a[i, 2]
-    return out
-
-
 @jit
 def matvec_flat(m, v):
     """m v for a general (r, c) matrix m and a c-vector v (the allocation's pseudoinverse)."""

@@ -36,15 +36,6 @@ def rodrigues(x, y, z):
 
 
 @njit(cache=True)
-def expm(w, out):
-    """out = exp([w]_x)."""
-    e = rodrigues(w[0], w[1], w[2])
-    for i in range(3):
-        for j in range(3):
-            out[i, j] = e[3 * i + j]
-
-
-@njit(cache=True)
 def rotate_right(r, x, y, z, out):
     """out = R exp([w]_x), w = (x, y, z) (out must not alias R)."""
     e = rodrigues(x, y, z)
@@ -106,14 +97,6 @@ def log(r, out):
         sign = 1.0 if col[0] * sx + col[1] * sy + col[2] * sz >= 0.0 else -1.0
         for j in range(3):
             out[j] = sign * th * col[j] / norm
-
-
-@njit(cache=True)
-def matmul(a, b, out):
-    """out = a b for 3x3 (out must not alias a or b)."""
-    for i in range(3):
-        for j in range(3):
-            out[i, j] = a[i, 0] * b[0, j] + a[i, 1] * b[1, j] + a[i, 2] * b[2, j]
 
 
 @njit(cache=True)
