@@ -119,10 +119,9 @@ class Runner:
         self.log = None
         if log:
             select = None if s.log.channels is None else ["t"] + [c for c in s.log.channels if c != "t"]
-            full = Layout([f for lay in self.layouts.values() for f in lay.fields])
-            try:
+            try:  # the log shows every full chunk to the metrics before it decimates or selects
                 self.log = RunLog(self.layouts, keep=keep, select=select, every=every,
-                                  observe=lambda rows: self.metrics.add(full.unpack(rows)))
+                                  observe=lambda rows: self.metrics.add(self.log.full_layout.unpack(rows)))
             except KeyError as exc:
                 raise ConfigError("log.channels", exc.args[0]) from None
         self.timings = Timings()
