@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sandbox.control.registry import controller_names
+from sandbox.control.registry import BUILTIN
 from sandbox.control import first_level as fl
 from sandbox.state import StateView
 from web.app import App
@@ -260,9 +260,13 @@ def test_burst_of_gui_events_from_three_threads(app):
             lambda: refused_or(lambda: app.set_payload_mass(rng.uniform(0, 20))),
             lambda: app.submit(rng.choice(list(app.knobs)), rng.choice(["abc", "1e9", "-1", "0.5", "2"])),
         ]
-        rare = [lambda: setattr(c.controller, "value", rng.choice(controller_names())), lambda: app.reset(),
+        # The two built-in controllers share one set of tunables, so switching between them keeps every
+        # widget; a controller of your own brings its own knobs and removes these, and a thread here
+        # holding a removed handle would be this harness's artefact (a page never sends for one).
+        builtin = list(BUILTIN)
+        rare = [lambda: setattr(c.controller, "value", rng.choice(builtin)), lambda: app.reset(),
                 lambda: setattr(c.scenario, "value", rng.choice(["paper_group_b", "hover", "circle"])),
-                lambda: setattr(c.compare, "value", rng.choice(["none", *controller_names()]))]
+                lambda: setattr(c.compare, "value", rng.choice(["none", *builtin]))]
         try:
             for _ in range(167):
                 (rng.choice(rare) if rng.random() < 0.03 else rng.choice(actions))()
@@ -292,7 +296,7 @@ def test_burst_of_gui_events_from_three_threads(app):
         assert (b.epoch, b.t) >= (a.epoch, a.t), "sim time went back without a rebuild"
     for st in seen:
         assert MASS_MIN_KG <= st.payload_mass <= 10.0
-        assert st.controller in controller_names()
+        assert st.controller in BUILTIN
     with app._lock:  # the applied values agree with the plant and the widgets
         st = app.state
         assert app.runner.a.plant.payload_mass == st.payload_mass == app.controls.mass.value
