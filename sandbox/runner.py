@@ -131,6 +131,7 @@ class Runner:
                         float(np.cos(np.deg2rad(d.max_tilt_deg))))
         # Per-step buffers: the applied command, the plant's body wrenches, the mass channel.
         self.truth = plant.truth
+        self._viewed, self._views = None, None  # the array state_views was made of, and its views
         self.applied_thrust = np.zeros(n)
         self.applied_moment = np.zeros((n, 3))
         # One wrench for the whole control step unless the actuator's output varies per physics step.
@@ -192,7 +193,9 @@ class Runner:
         t2 = clock()
         n = self.n
         scaled_disturbances(self._dist_rows[i], a.disturbances.scales, self.dist_row)
-        x0, v0, R0, Omega0, x, v, R, Omega, q, omega = state_views(truth, n)
+        if truth is not self._viewed:  # the plant refills one buffer: its views are made once (5 us a step)
+            self._viewed, self._views = truth, state_views(truth, n)
+        x0, v0, R0, Omega0, x, v, R, Omega, q, omega = self._views
         if self._drives_payload:
             payload_wrench(command.F_d, command.M_d, R0, q, a.rho, self.dist_row, self.wrench[0])
             plant.apply(self.wrench[0], cable_forces=command.mu_d)
