@@ -1,9 +1,11 @@
-"""A steady push on a light payload: the cable level's saturated correction keeps the quadrotors
-upright (controller.cable.max_correction, docs/reproduction.md)."""
+"""A steady push on a light payload, and a gust that lifts it off its slack cables: the cable
+level's saturated correction keeps the quadrotors upright (controller.cable.max_correction,
+docs/reproduction.md)."""
 
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from sandbox.api import simulate
 
@@ -33,3 +35,24 @@ def test_a_2N_push_on_hover_is_held_at_the_pd_offset_with_the_default_cable_leve
 def test_without_the_saturated_correction_the_same_push_turns_a_quadrotor_over():
     result, _ = _push(0.0)
     assert result.status.value == "diverged" and result.t_end < 5.0, (result.status, result.t_end)
+
+
+GUST = {"cables.model": "slack",  # issue #10: 1.2x the payload's weight upward for 0.3 s, from t = 2 s
+        "disturbances.payload_force": [0, 0, [{"type": "expression", "expr": str(1.2 * 1.0 * 9.81), "window": [2.0, 2.3]}]]}
+
+
+@pytest.mark.parametrize("controller", ["baseline", "adaptive_neuro"])
+def test_a_gust_that_lifts_the_payload_slackens_the_cables_and_both_recover_within_5cm_in_5s(controller):
+    result, runner = simulate("scenarios/hover.yaml", controller=controller, duration=10.0, overrides=GUST)
+    assert result.status.value == "completed", result.reason
+    assert result.metrics["slack_events"] >= 3  # the gust really lifted the payload off its cables
+    assert result.metrics["tilt_max_deg"] < 60.0
+    ch = runner.log.channels()
+    error = np.linalg.norm(ch["x0"] - ch["x0_ref"], axis=1)
+    assert error[ch["t"] >= 2.3 + 5.0].max() < 0.05
+
+
+def test_without_the_saturated_correction_the_gust_turns_a_quadrotor_over():
+    result, _ = simulate("scenarios/hover.yaml", controller="baseline", duration=10.0,
+                         overrides={**GUST, "controller.cable.max_correction": 0.0})
+    assert result.status.value == "diverged" and result.t_end < 4.0, (result.status, result.t_end)
