@@ -222,11 +222,12 @@ class RunLog:
         if name not in self.stored_layout.slices:
             raise KeyError(name)
         sl, shape = self.stored_layout.slices[name]
-        tail = self._tail()[:, sl]
+        whole_tail = self._tail()
+        tail = whole_tail[:, sl]
         if last is not None and tail.shape[0] >= last:
             rows = tail[tail.shape[0] - last:]
         elif self._spill is not None:
-            total = self._spilled_with_tail(self._tail())
+            total = self._spilled_with_tail(whole_tail)
             mapped = self._spilled_channel(name, total)
             return np.array(mapped if last is None else mapped[max(total - last, 0):])
         else:
