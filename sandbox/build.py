@@ -154,8 +154,9 @@ def assemble(s: Scenario) -> Assembly:
         from sandbox.state import state_layout
 
         layout = state_layout(s.quadrotors.count)
-        sensors = build_sensors(s.sensing, layout, s.rates.control_hz, s.seed)
-        estimator = build_estimator(s.estimation, s.sensing, layout, s.rates.control_hz, rho, plant.read().copy())
+        sensors = build_sensors(s.sensing, layout, s.rates.control_hz, s.seed, s.plant.gravity_mps2)
+        estimator = build_estimator(s.estimation, s.sensing, layout, s.rates.control_hz, rho, plant.read().copy(),
+                                    s.plant.gravity_mps2)
     if s.delay.steps > 0:
         from sandbox.actuation.delay import CommandDelay
 

@@ -33,10 +33,19 @@ class MocapSample:
 
 @dataclass
 class GyroSample:
-    """The latest gyroscope reading of every quadrotor (held between samples)."""
+    """The latest gyroscope reading of every quadrotor (held between samples); with an IMU on every
+    body (sensing.model mocap_imu) the payload's reading is row 0 and quadrotor i's row 1 + i."""
 
     stamp: float  # time of the reading, s
-    rate: np.ndarray  # (n, 3) body frame, rad/s: true Omega_i + bias + noise
+    rate: np.ndarray  # (n, 3) or (n + 1, 3) body frame, rad/s: true body rate + bias + noise
+
+
+@dataclass
+class AccelSample:
+    """The latest accelerometer reading of every body, payload first (held between readings)."""
+
+    stamp: float  # time of the reading, s
+    force: np.ndarray  # (n + 1, 3) specific force, body frame, m/s^2: R^T (a + g e3) + bias + noise
 
 
 @dataclass
@@ -47,3 +56,4 @@ class Measurements:
     t: float
     mocap: MocapSample
     gyro: GyroSample
+    accel: AccelSample | None = None  # sensing.model mocap_imu only

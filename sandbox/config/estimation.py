@@ -53,6 +53,10 @@ class EstimationConfig(Strict):
     translation: TranslationModel = msgspec.field(default_factory=ConstantAccelerationModel)
     # Payload attitude: constant body angular velocity driven by white angular acceleration.
     payload_angular_acceleration_psd_rad2_s3: Psd = 0.03
+    # With an IMU (sensing.model mocap_imu): the random walk of the offset between the measured and
+    # the true acceleration (translation.py). The accelerometer's own bias walk is 3.6e-5; the offset
+    # also moves as a body's tilt turns its bias in the world frame.
+    accelerometer_offset_psd_m2_s5: Psd = 1e-3
     initial_position_std_m: Annotated[float, msgspec.Meta(gt=0, le=10)] = 0.01
     initial_velocity_std_mps: Annotated[float, msgspec.Meta(gt=0, le=100)] = 0.1
     initial_acceleration_std_mps2: Annotated[float, msgspec.Meta(gt=0, le=1000)] = 1.0

@@ -16,7 +16,7 @@ from sandbox.config.actuation import ActuationConfig
 from sandbox.config.aero import AerodynamicsConfig, WindConfig
 from sandbox.config.controller import ControllerConfig
 from sandbox.config.disturbance import DisturbanceConfig
-from sandbox.config.estimation import EstimationConfig
+from sandbox.config.estimation import ConstantAccelerationModel, EstimationConfig
 from sandbox.config.randomize import RandomizeConfig
 from sandbox.config.sensing import SensingConfig
 from sandbox.config.trajectory import HoverConfig, TrajectoryConfig
@@ -189,7 +189,7 @@ def _validate_sensing(s: Scenario) -> None:
     if s.sensing.model == "ideal":
         if s.estimation.model != "ideal":
             raise ConfigError("estimation.model", f"'{s.estimation.model}' needs sensors (sensing.model "
-                              "'mocap_gyro'); with sensing.model 'ideal' the controller reads the truth "
+                              "'mocap_gyro' or 'mocap_imu'); with sensing.model 'ideal' the controller reads the truth "
                               "(allowed here: 'ideal')")
         return
     for name, rate in (("mocap", s.sensing.mocap.rate_hz), ("gyro", s.sensing.gyro.rate_hz)):
@@ -201,6 +201,11 @@ def _validate_sensing(s: Scenario) -> None:
     if abs(steps - round(steps)) > 1e-9:
         raise ConfigError("sensing.mocap.latency_s", f"must be a whole number of control steps (a multiple of "
                           f"1/rates.control_hz = {1.0 / hz:g} s); got {s.sensing.mocap.latency_s}")
+    imu_filter = s.sensing.model == "mocap_imu" and s.estimation.model == "filter"
+    if imu_filter and not isinstance(s.estimation.translation, ConstantAccelerationModel):
+        raise ConfigError("estimation.translation.type", "with an IMU (sensing.model 'mocap_imu') the filter's "
+                          "third state is the accelerometer offset; allowed: 'constant_acceleration'; got "
+                          "'constant_velocity'")
 
 
 def _validate_controller(s: Scenario) -> None:

@@ -5,7 +5,10 @@ every scenario before sensing existed. `mocap_gyro` adds motion capture of every
 gyroscope on every quadrotor; `estimation` then says what turns the measurements into the state the
 controller reads. The defaults are the realistic settings of issue #13: motion capture at 100 Hz
 with 1.5 mm and 0.5 deg noise and 10 ms latency (a Vicon/OptiTrack room), and the ADIS16448 gyro
-figures that RotorS uses as its IMU defaults (rotors_simulator, gazebo_imu_plugin.h).
+figures that RotorS uses as its IMU defaults (rotors_simulator, gazebo_imu_plugin.h). `mocap_imu`
+puts a whole IMU, gyroscope and accelerometer, on every body including the payload: the filter then
+integrates the measured accelerations and body rates between motion-capture samples instead of
+assuming smooth motion, which is what lets a 100 Hz, 10 ms motion capture close the paper's loops.
 """
 
 from __future__ import annotations
@@ -51,7 +54,25 @@ class GyroConfig(Strict):
     initial_bias_std_rad_s: Annotated[float, msgspec.Meta(ge=0, le=1)] = 0.0087
 
 
+class AccelerometerConfig(Strict):
+    """An accelerometer beside each gyroscope (`model: mocap_imu`), read at the gyro's rate: the
+    specific force f = R^T (a + g e3) + b_a + white noise, body frame, m/s^2, where a is the body's
+    mean acceleration over the reading's period (what an accelerometer's anti-aliasing filter
+    delivers). The bias b_a starts at `initial_bias_std_mps2` per axis and walks like the gyro's.
+
+    Defaults: RotorS's ADIS16448 figures (gazebo_imu_plugin.h): noise density 4.0e-3 m/s^2/sqrt(Hz),
+    that is 0.089 m/s^2 per reading at 500 Hz; bias random walk 6.0e-3 m/s^2/sqrt(s); turn-on bias
+    0.196 m/s^2 (RotorS's 0.02 g)."""
+
+    noise_mps2: Annotated[float, msgspec.Meta(ge=0, le=100)] = 0.089
+    bias_walk_mps2_sqrt_s: Annotated[float, msgspec.Meta(ge=0, le=10)] = 6.0e-3
+    initial_bias_std_mps2: Annotated[float, msgspec.Meta(ge=0, le=10)] = 0.196
+
+
 class SensingConfig(Strict):
-    model: Literal["ideal", "mocap_gyro"] = "ideal"
+    # `mocap_imu`: motion capture, and an IMU (gyroscope and accelerometer) on every body, the payload
+    # included; `mocap_gyro`: motion capture and a gyroscope on every quadrotor.
+    model: Literal["ideal", "mocap_gyro", "mocap_imu"] = "ideal"
     mocap: MocapConfig = MocapConfig()
     gyro: GyroConfig = GyroConfig()
+    accelerometer: AccelerometerConfig = AccelerometerConfig()  # model mocap_imu only

@@ -27,10 +27,12 @@ class IdealEstimator:
         return truth
 
 
-def filter_params(est: EstimationConfig, sensing: SensingConfig, control_hz: int) -> FilterParams:
+def filter_params(est: EstimationConfig, sensing: SensingConfig, control_hz: int,
+                  gravity_mps2: float = 9.81) -> FilterParams:
     t = est.translation
     cv = isinstance(t, ConstantVelocityModel)
-    m, g = sensing.mocap, sensing.gyro
+    m, g, a = sensing.mocap, sensing.gyro, sensing.accelerometer
+    imu = sensing.model == "mocap_imu"
     return FilterParams(
         control_hz=control_hz,
         lag_steps=int(round(m.latency_s * control_hz)),
@@ -49,11 +51,17 @@ def filter_params(est: EstimationConfig, sensing: SensingConfig, control_hz: int
         initial_acceleration_std_mps2=est.initial_acceleration_std_mps2,
         initial_attitude_std_rad=math.radians(est.initial_attitude_std_deg),
         initial_angular_velocity_std_rad_s=est.initial_angular_velocity_std_rad_s,
+        imu=imu,
+        gravity_mps2=gravity_mps2,
+        accel_noise_density=a.noise_mps2**2 / g.rate_hz if imu else 0.0,
+        accel_offset_psd=est.accelerometer_offset_psd_m2_s5 if imu else 0.0,
+        initial_accel_offset_std_mps2=a.initial_bias_std_mps2 if imu else 0.0,
     )
 
 
 def build_estimator(est: EstimationConfig, sensing: SensingConfig, layout: Layout, control_hz: int,
-                    rho: np.ndarray, initial_state: np.ndarray) -> IdealEstimator | KinematicFilter | None:
+                    rho: np.ndarray, initial_state: np.ndarray,
+                    gravity_mps2: float = 9.81) -> IdealEstimator | KinematicFilter | None:
     """None when there are no sensors (sensing.model: ideal): the controller reads the truth.
 
     rho: (n, 3) attachment points in the payload frame (the controller's model); initial_state: the
@@ -63,7 +71,7 @@ def build_estimator(est: EstimationConfig, sensing: SensingConfig, layout: Layou
         return None
     if est.model == "ideal":
         return IdealEstimator()
-    return KinematicFilter(layout, rho, initial_state, filter_params(est, sensing, control_hz))
+    return KinematicFilter(layout, rho, initial_state, filter_params(est, sensing, control_hz, gravity_mps2))
 
 
 __all__ = ["FilterParams", "IdealEstimator", "KinematicFilter", "build_estimator", "filter_params"]

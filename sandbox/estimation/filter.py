@@ -57,6 +57,13 @@ class FilterParams:
     initial_acceleration_std_mps2: float
     initial_attitude_std_rad: float
     initial_angular_velocity_std_rad_s: float
+    # An IMU on every body (sensing.model mocap_imu): the payload's attitude is then gyro-driven like
+    # a quadrotor's, and every body's translation is driven by its accelerometer (translation.py).
+    imu: bool = False
+    gravity_mps2: float = 9.81
+    accel_noise_density: float = 0.0  # q_a, (m/s^2)^2 / Hz: reading variance times reading period
+    accel_offset_psd: float = 0.0  # q_c, (m/s^3)^2 / Hz: how fast the acceleration offset may drift
+    initial_accel_offset_std_mps2: float = 0.0
 
 
 def workspace_layout(n: int, d: int, lag: int) -> Layout:
@@ -72,10 +79,12 @@ def workspace_layout(n: int, d: int, lag: int) -> Layout:
         ("Ra", (nb, 3, 3)),  # attitude at the lagged time
         ("Ba", (nb, 3)),  # beta: payload Omega0, quadrotor gyro biases
         ("Pa", (nb, 6, 6)),  # attitude error covariances
-        ("Rc", (n, 3, 3)),  # quadrotor attitudes now (lagged + gyro replay)
-        ("ring", (lag + 2, n, 3)),  # gyro readings of steps k - lag - 1 .. k
+        ("Rc", (nb, 3, 3)),  # gyro-driven attitudes now (lagged + gyro replay); row 0 with an IMU only
+        ("ring", (lag + 2, nb, 3)),  # gyro readings of steps k - lag - 1 .. k; row 0 with an IMU only
+        ("Xc", (nb, 3, d)),  # IMU: translation means now (lagged + accelerometer replay)
+        ("ringa", (lag + 2, nb, 3)),  # IMU: accelerometer readings of steps k - lag - 1 .. k
         ("rho", (n, 3)),  # attachment points, payload frame
-        ("noise", (6,)),  # dt, r_pos, r_att, qa, qb_quad, qb_payload
+        ("noise", (7,)),  # dt, r_pos, r_att, qa, qb_quad, qb_payload, g
     ])
 
 
@@ -94,29 +103,41 @@ class KinematicFilter:
         self.workspace = np.zeros(ws_layout.size)
         w = {name: ws_layout.view(self.workspace, name) for name in ws_layout.slices}  # views: writes land in it
         # dims: n, d, lag, then the start of every workspace part and of every output field
-        self.dims = np.array([n, d, self.lag] + [ws_layout.slices[f][0].start for f, _ in ws_layout.fields]
+        self.dims = np.array([n, d, self.lag, int(p.imu)]
+                             + [ws_layout.slices[f][0].start for f, _ in ws_layout.fields] + [ws_layout.size]
                              + [layout.slices[f][0].start for f in FIELDS], dtype=np.int64)
         init = {f: layout.view(np.asarray(initial_state, dtype=float), f) for f in FIELDS}
         w["X"][0, :, 0], w["X"][0, :, 1] = init["x0"], init["v0"]
         w["X"][1:, :, 0], w["X"][1:, :, 1] = init["x"], init["v"]
-        p0 = [p.initial_position_std_m**2, p.initial_velocity_std_mps**2, p.initial_acceleration_std_mps2**2][:d]
+        third = p.initial_accel_offset_std_mps2 if p.imu else p.initial_acceleration_std_mps2
+        p0 = [p.initial_position_std_m**2, p.initial_velocity_std_mps**2, third**2][:d]
         w["P"][:] = np.diag(p0)
         w["F1"][:] = translation.transition(d, dt)
         w["Fh"][:] = [translation.transition(d, h * dt) for h in range(self.lag + 1)]
-        w["Qt"][:] = [translation.process_noise(d, dt, q) for q in [p.payload_psd] + [p.quadrotor_psd] * n]
+        if p.imu:  # white accelerometer noise on v_dot, a random walk of the offset (translation.py)
+            if d != 3:
+                raise ValueError("an IMU filter needs the constant_acceleration translation model")
+            q_imu = np.zeros((3, 3))
+            q_imu[:2, :2] = translation.process_noise(2, dt, p.accel_noise_density)
+            q_imu += translation.process_noise(3, dt, p.accel_offset_psd)
+            w["Qt"][:] = q_imu
+        else:
+            w["Qt"][:] = [translation.process_noise(d, dt, q) for q in [p.payload_psd] + [p.quadrotor_psd] * n]
+        w["Xc"][:] = w["X"]
         w["Ra"][0], w["Ra"][1:] = init["R0"], init["R"]
-        w["Ba"][0] = init["Omega0"]
-        beta_var = [p.initial_angular_velocity_std_rad_s**2] + [p.initial_bias_std_rad_s**2] * n
+        w["Ba"][0] = 0.0 if p.imu else init["Omega0"]  # the payload's gyro bias, or its body rate
+        payload_var = p.initial_bias_std_rad_s**2 if p.imu else p.initial_angular_velocity_std_rad_s**2
+        beta_var = [payload_var] + [p.initial_bias_std_rad_s**2] * n
         for b in range(nb):
             w["Pa"][b, :3, :3] = np.eye(3) * p.initial_attitude_std_rad**2
             w["Pa"][b, 3:, 3:] = np.eye(3) * beta_var[b]
-        w["Rc"][:] = init["R"]
+        w["Rc"][0], w["Rc"][1:] = init["R0"], init["R"]
         w["rho"][:] = rho
         # The gyro's angle variance per control step: a reading held for `every` steps has its noise
         # in all of them, so each step carries every * (sigma dt)^2 (the sum over the hold is right).
         qa = max(p.gyro_every * (p.gyro_noise_rad_s * dt) ** 2, MIN_GYRO_ANGLE_VARIANCE)
         w["noise"][:] = [dt, p.position_noise_m**2, p.angle_noise_rad**2, qa, p.bias_walk_rad_s_sqrt_s**2,
-                         p.payload_angular_psd]
+                         p.payload_angular_psd, p.gravity_mps2]
         self.views = w
 
     def estimate(self, truth: np.ndarray, m: Measurements) -> np.ndarray:
@@ -125,7 +146,8 @@ class KinematicFilter:
             raise ValueError(f"motion-capture sample stamped {mocap.stamp} s arrived at {m.t} s; the filter "
                              f"expects a latency of {self.lag} control steps")
         out = np.empty(self.layout.size)
-        _step(m.k, mocap.fresh, mocap.position, mocap.rotation, mocap.valid, m.gyro.rate, self.workspace,
+        accel = m.accel.force if self.p.imu else _NO_ACCEL
+        _step(m.k, mocap.fresh, mocap.position, mocap.rotation, mocap.valid, m.gyro.rate, accel, self.workspace,
               self.dims, out)
         return out
 
@@ -135,9 +157,18 @@ class KinematicFilter:
         return self.views["Ba"][1:].copy()
 
     @property
+    def acceleration_offset(self) -> np.ndarray:
+        """(n + 1, 3) with an IMU: the lagged estimate of every body's accelerometer offset c
+        (world frame, m/s^2), payload first."""
+        return self.views["X"][:, :, 2].copy()
+
+    @property
     def covariances(self) -> tuple[np.ndarray, np.ndarray]:
         """Copies of the lagged covariances: translation (n + 1, d, d), attitude (n + 1, 6, 6)."""
         return self.views["P"].copy(), self.views["Pa"].copy()
+
+
+_NO_ACCEL = np.zeros((1, 3))  # the accelerometer argument of a filter without an IMU (never read)
 
 
 @njit(cache=True)
@@ -145,41 +176,62 @@ def _views(ws, dims):
     """The workspace parts of `workspace_layout`, as arrays of their shapes (views, no copies)."""
     n, d, lag = dims[0], dims[1], dims[2]
     nb = n + 1
-    o = dims[3:15]
+    o = dims[4:19]
     return (ws[o[0]:o[1]].reshape((nb, 3, d)), ws[o[1]:o[2]].reshape((nb, d, d)), ws[o[2]:o[3]].reshape((d, d)),
             ws[o[3]:o[4]].reshape((nb, d, d)), ws[o[4]:o[5]].reshape((lag + 1, d, d)),
             ws[o[5]:o[6]].reshape((nb, 3, 3)), ws[o[6]:o[7]].reshape((nb, 3)), ws[o[7]:o[8]].reshape((nb, 6, 6)),
-            ws[o[8]:o[9]].reshape((n, 3, 3)), ws[o[9]:o[10]].reshape((lag + 2, n, 3)),
-            ws[o[10]:o[11]].reshape((n, 3)), ws[o[11]:o[11] + 6])
+            ws[o[8]:o[9]].reshape((nb, 3, 3)), ws[o[9]:o[10]].reshape((lag + 2, nb, 3)),
+            ws[o[10]:o[11]].reshape((nb, 3, d)), ws[o[11]:o[12]].reshape((lag + 2, nb, 3)),
+            ws[o[12]:o[13]].reshape((n, 3)), ws[o[13]:o[13] + 7])
 
 
 @njit(cache=True)
-def _step(k, fresh, z_pos, z_rot, valid, gyro, ws, dims, out):
-    X, P, F1, Qt, Fh, Ra, Ba, Pa, Rc, ring, rho, noise = _views(ws, dims)
-    dt, r_pos, r_att, qa, qb_quad, qb_payload = noise[0], noise[1], noise[2], noise[3], noise[4], noise[5]
+def _world_acceleration(R, force, g, u):
+    """u[b] = R[b] f[b] - g e3: the measured acceleration in the world frame."""
+    for b in range(R.shape[0]):
+        for j in range(3):
+            u[b, j] = R[b, j, 0] * force[b, 0] + R[b, j, 1] * force[b, 1] + R[b, j, 2] * force[b, 2]
+        u[b, 2] -= g
+
+
+@njit(cache=True)
+def _step(k, fresh, z_pos, z_rot, valid, gyro, accel, ws, dims, out):
+    X, P, F1, Qt, Fh, Ra, Ba, Pa, Rc, ring, Xc, ringa, rho, noise = _views(ws, dims)
+    dt, r_pos, r_att, qa, qb_quad, qb_payload, g = (noise[0], noise[1], noise[2], noise[3], noise[4], noise[5],
+                                                    noise[6])
     lag = dims[2]
+    imu = dims[3] == 1
     nb = X.shape[0]
     n = nb - 1
+    g0 = 0 if imu else 1  # the first gyro-driven body: the payload has a gyro only with an IMU
     size = ring.shape[0]
     slot = k % size
-    for i in range(n):
+    for b in range(g0, nb):
         for j in range(3):
-            ring[slot, i, j] = gyro[i, j]
+            ring[slot, b, j] = gyro[b - g0, j]
+            if imu:
+                ringa[slot, b, j] = accel[b, j]
     tmp = np.empty((3, 3))
     rate = np.empty(3)
+    u = np.empty((nb, 3))
     # 1. The lagged filters advance from step k - lag - 1 to k - lag (once k - lag >= 1).
     if k >= lag + 1:
-        translation.predict(X, P, F1, Qt)
-        attitude.propagate_covariance(Pa[0], Ra[0], 1.0, dt, 0.0, qb_payload)
-        attitude.rotate_by_rate(Ra[0], Ba[0], dt, tmp)
-        so3.copy3(tmp, Ra[0])
-        g0, g1 = ring[(k - lag - 1) % size], ring[(k - lag) % size]
-        for i in range(n):
-            attitude.propagate_covariance(Pa[1 + i], Ra[1 + i], -1.0, dt, qa, qb_quad)
+        if not imu:
+            translation.predict(X, P, F1, Qt)
+            attitude.propagate_covariance(Pa[0], Ra[0], 1.0, dt, 0.0, qb_payload)
+            attitude.rotate_by_rate(Ra[0], Ba[0], dt, tmp)
+            so3.copy3(tmp, Ra[0])
+        s0, s1 = (k - lag - 1) % size, (k - lag) % size
+        for b in range(g0, nb):
+            attitude.propagate_covariance(Pa[b], Ra[b], -1.0, dt, qa, qb_quad)
             for j in range(3):
-                rate[j] = 0.5 * (g0[i, j] + g1[i, j]) - Ba[1 + i, j]
-            attitude.rotate_by_rate(Ra[1 + i], rate, dt, tmp)
-            so3.copy3(tmp, Ra[1 + i])
+                rate[j] = 0.5 * (ring[s0, b, j] + ring[s1, b, j]) - Ba[b, j]
+            attitude.rotate_by_rate(Ra[b], rate, dt, tmp)
+            so3.copy3(tmp, Ra[b])
+        if imu:  # the accelerometers, turned by the attitudes just carried to step k - lag
+            translation.predict(X, P, F1, Qt)
+            _world_acceleration(Ra, ringa[s1], g, u)
+            translation.add_input(X, dt, u)
     # 2. The sample arriving now was captured at step k - lag: fuse it there.
     if fresh:
         translation.update(X, P, z_pos, valid, r_pos)
@@ -190,44 +242,64 @@ def _step(k, fresh, z_pos, z_rot, valid, gyro, ws, dims, out):
     h = min(k, lag)
     pos = np.empty((nb, 3))
     vel = np.empty((nb, 3))
-    translation.extrapolate(X, Fh[h], pos, vel)
+    if not imu:
+        translation.extrapolate(X, Fh[h], pos, vel)
     R0 = np.empty((3, 3))
-    attitude.rotate_by_rate(Ra[0], Ba[0], h * dt, R0)
-    if fresh or k == 0:  # the lagged attitudes changed: replay the gyro from step k - h
-        for i in range(n):
-            so3.copy3(Ra[1 + i], Rc[i])
-            for s in range(k - h, k):
+    if not imu:
+        attitude.rotate_by_rate(Ra[0], Ba[0], h * dt, R0)
+    if fresh or k == 0:  # the lagged estimates changed: replay the gyros (and accelerometers) from step k - h
+        for b in range(g0, nb):
+            so3.copy3(Ra[b], Rc[b])
+        if imu:
+            Xc[:] = X
+        for s in range(k - h, k):
+            for b in range(g0, nb):
                 for j in range(3):
-                    rate[j] = 0.5 * (ring[s % size, i, j] + ring[(s + 1) % size, i, j]) - Ba[1 + i, j]
-                attitude.rotate_by_rate(Rc[i], rate, dt, tmp)
-                so3.copy3(tmp, Rc[i])
-    else:  # one more gyro step on the previous output
-        for i in range(n):
+                    rate[j] = 0.5 * (ring[s % size, b, j] + ring[(s + 1) % size, b, j]) - Ba[b, j]
+                attitude.rotate_by_rate(Rc[b], rate, dt, tmp)
+                so3.copy3(tmp, Rc[b])
+            if imu:
+                _world_acceleration(Rc, ringa[(s + 1) % size], g, u)
+                translation.advance_means(Xc, F1, dt, u)
+    else:  # one more step on the previous output
+        for b in range(g0, nb):
             for j in range(3):
-                rate[j] = 0.5 * (ring[(k - 1) % size, i, j] + ring[k % size, i, j]) - Ba[1 + i, j]
-            attitude.rotate_by_rate(Rc[i], rate, dt, tmp)
-            so3.copy3(tmp, Rc[i])
+                rate[j] = 0.5 * (ring[(k - 1) % size, b, j] + ring[k % size, b, j]) - Ba[b, j]
+            attitude.rotate_by_rate(Rc[b], rate, dt, tmp)
+            so3.copy3(tmp, Rc[b])
+        if imu:
+            _world_acceleration(Rc, ringa[slot], g, u)
+            translation.advance_means(Xc, F1, dt, u)
+    if imu:
+        so3.copy3(Rc[0], R0)
+        for b in range(nb):
+            for j in range(3):
+                pos[b, j] = Xc[b, j, 0]
+                vel[b, j] = Xc[b, j, 1]
     # 4. The state row, in sandbox.state.state_layout order (FIELDS).
-    o = dims[15:]  # where each field of FIELDS starts in the row
+    o = dims[19:]  # where each field of FIELDS starts in the row
     o_x0, o_v0, o_R0, o_W0, o_x, o_v, o_R, o_W, o_q, o_w, o_t, o_s = (o[0], o[1], o[2], o[3], o[4], o[5], o[6],
                                                                      o[7], o[8], o[9], o[10], o[11])
+    W0 = np.empty(3)
+    for j in range(3):
+        W0[j] = gyro[0, j] - Ba[0, j] if imu else Ba[0, j]
     for j in range(3):
         out[o_x0 + j] = pos[0, j]
         out[o_v0 + j] = vel[0, j]
-        out[o_W0 + j] = Ba[0, j]
+        out[o_W0 + j] = W0[j]
         for c in range(3):
             out[o_R0 + 3 * j + c] = R0[j, c]
     q = np.empty((n, 3))
     omega = np.empty((n, 3))
-    cable_state(pos[0], vel[0], R0, Ba[0], pos[1:], vel[1:], rho, q, omega)
+    cable_state(pos[0], vel[0], R0, W0, pos[1:], vel[1:], rho, q, omega)
     for i in range(n):
         for j in range(3):
             out[o_x + 3 * i + j] = pos[1 + i, j]
             out[o_v + 3 * i + j] = vel[1 + i, j]
-            out[o_W + 3 * i + j] = gyro[i, j] - Ba[1 + i, j]
+            out[o_W + 3 * i + j] = gyro[i + 1 - g0, j] - Ba[1 + i, j]
             out[o_q + 3 * i + j] = q[i, j]
             out[o_w + 3 * i + j] = omega[i, j]
             for c in range(3):
-                out[o_R + 9 * i + 3 * j + c] = Rc[i, j, c]
+                out[o_R + 9 * i + 3 * j + c] = Rc[1 + i, j, c]
         out[o_t + i] = 0.0
         out[o_s + i] = 0.0

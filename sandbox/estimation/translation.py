@@ -10,8 +10,18 @@ share one d x d covariance P_b; the means X[b, j] are separate. Exact discretisa
     F(tau) = [[1, tau, tau^2/2], [0, 1, tau], [0, 0, 1]]
     Q(tau) = q [[tau^5/20, tau^4/8, tau^3/6], [tau^4/8, tau^3/3, tau^2/2], [tau^3/6, tau^2/2, tau]]
 
-`transition` and `process_noise` run once at start-up (numpy); `predict`, `update` and `extrapolate`
-run per control step, compiled.
+With an accelerometer on the body (sensing.model mocap_imu) the third state is no longer the body's
+acceleration but the offset c between the measured and the true acceleration (the accelerometer's
+bias turned into the world frame, and whatever drifts with it), and the measured acceleration
+u = R f_meas - g e3 drives the chain: p_dot = v, v_dot = u + c + n_a, c_dot = w_c. Then
+
+    X <- F(tau) X + G u,   G = (tau^2/2, tau, 0)
+    Q(tau) = q_a Q_2(tau) (in the (p, v) block) + q_c Q_3(tau)
+
+with Q_2, Q_3 the forms above, q_a the accelerometer's white-noise density and q_c the offset's.
+
+`transition` and `process_noise` run once at start-up (numpy); `predict`, `update`, `extrapolate`,
+`add_input` and `advance_means` run per control step, compiled.
 """
 
 from __future__ import annotations
@@ -112,3 +122,31 @@ def extrapolate(X, F, position, velocity):
                 v += F[1, k] * X[b, j, k]
             position[b, j] = p
             velocity[b, j] = v
+
+
+@njit(cache=True)
+def add_input(X, tau, u):
+    """The measured acceleration u[b] (3,) (world frame) over tau, into every body's means:
+    p += tau^2 / 2 u, v += tau u (the input matrix G = (tau^2/2, tau, 0) of the IMU model)."""
+    nb = X.shape[0]
+    for b in range(nb):
+        for j in range(3):
+            X[b, j, 0] += 0.5 * tau * tau * u[b, j]
+            X[b, j, 1] += tau * u[b, j]
+
+
+@njit(cache=True)
+def advance_means(X, F, tau, u):
+    """X[b, j] <- F X[b, j] + G u[b, j]: the means one step on, without their covariance."""
+    nb, _, d = X.shape
+    tmp = np.empty(d)
+    for b in range(nb):
+        for j in range(3):
+            for i in range(d):
+                acc = 0.0
+                for k in range(d):
+                    acc += F[i, k] * X[b, j, k]
+                tmp[i] = acc
+            for i in range(d):
+                X[b, j, i] = tmp[i]
+    add_input(X, tau, u)

@@ -2,8 +2,9 @@
 
 `Sensors.measure(k, truth)` is called once per control step k with the true state row (numpy,
 `sandbox.state.state_layout(n)`) and returns that step's `sandbox.measurements.Measurements`:
-the motion-capture sample delivered at this step (if any) and the gyros' latest readings. Models
-and equations: sandbox/sensing/mocap.py, sandbox/sensing/gyro.py, docs/sensing-and-estimation.md.
+the motion-capture sample delivered at this step (if any), the gyros' latest readings and, with
+`mocap_imu`, the accelerometers'. Models and equations: sandbox/sensing/mocap.py, gyro.py,
+accel.py and docs/sensing-and-estimation.md.
 `sensing.model: ideal` builds no sensors (`build_sensors` returns None): the controller then reads
 the truth and no estimator runs.
 """
@@ -17,14 +18,16 @@ import numpy as np
 from sandbox.config.sensing import SensingConfig
 from sandbox.layout import Layout
 from sandbox.measurements import Measurements
+from sandbox.sensing.accel import Accelerometer
 from sandbox.sensing.gyro import Gyroscope
 from sandbox.sensing.mocap import MotionCapture
 
 
 class Sensors:
-    def __init__(self, mocap: MotionCapture, gyro: Gyroscope, control_hz: int):
+    def __init__(self, mocap: MotionCapture, gyro: Gyroscope, control_hz: int, accel: Accelerometer | None = None):
         self.mocap = mocap
         self.gyro = gyro
+        self.accel = accel
         self.dt = 1.0 / control_hz
 
     @property
@@ -36,9 +39,12 @@ class Sensors:
         """Multiply every sensor noise standard deviation from the next sample on (web slider)."""
         self.mocap.noise_scale = value
         self.gyro.noise_scale = value
+        if self.accel is not None:
+            self.accel.noise_scale = value
 
     def measure(self, k: int, truth: np.ndarray) -> Measurements:
-        return Measurements(k, k * self.dt, self.mocap.measure(k, truth), self.gyro.measure(k, truth))
+        accel = None if self.accel is None else self.accel.measure(k, truth)
+        return Measurements(k, k * self.dt, self.mocap.measure(k, truth), self.gyro.measure(k, truth), accel)
 
 
 def latency_steps(latency_s: float, control_hz: int) -> int:
@@ -46,15 +52,21 @@ def latency_steps(latency_s: float, control_hz: int) -> int:
     return int(round(latency_s * control_hz))
 
 
-def build_sensors(cfg: SensingConfig, layout: Layout, control_hz: int, seed: int) -> Sensors | None:
+def build_sensors(cfg: SensingConfig, layout: Layout, control_hz: int, seed: int,
+                  gravity_mps2: float = 9.81) -> Sensors | None:
     if cfg.model == "ideal":
         return None
-    m, g = cfg.mocap, cfg.gyro
+    m, g, a = cfg.mocap, cfg.gyro, cfg.accelerometer
+    imu = cfg.model == "mocap_imu"
     mocap = MotionCapture(layout, control_hz, m.rate_hz, m.position_noise_m, math.radians(m.angle_noise_deg),
                           latency_steps(m.latency_s, control_hz), m.dropout_probability, seed)
     gyro = Gyroscope(layout, control_hz, g.rate_hz, g.noise_rad_s, g.bias_walk_rad_s_sqrt_s,
-                     g.initial_bias_std_rad_s, seed)
-    return Sensors(mocap, gyro, control_hz)
+                     g.initial_bias_std_rad_s, seed, on_payload=imu)
+    accel = None
+    if imu:
+        accel = Accelerometer(layout, control_hz, g.rate_hz, a.noise_mps2, a.bias_walk_mps2_sqrt_s,
+                              a.initial_bias_std_mps2, gravity_mps2, seed)
+    return Sensors(mocap, gyro, control_hz, accel)
 
 
 __all__ = ["Sensors", "build_sensors", "latency_steps"]

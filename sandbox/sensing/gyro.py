@@ -1,4 +1,5 @@
-"""A rate gyroscope on every quadrotor: bias, white noise, bias random walk.
+"""A rate gyroscope on every quadrotor (and on the payload with `on_payload`, as row 0): bias, white
+noise, bias random walk.
 
 At every `every`-th control step k (period T = every / control_hz) each quadrotor's reading is
 
@@ -28,12 +29,16 @@ BLOCK = 1024  # readings of noise drawn at once
 
 class Gyroscope:
     def __init__(self, layout: Layout, control_hz: int, rate_hz: int, noise_rad_s: float,
-                 bias_walk_rad_s_sqrt_s: float, initial_bias_std_rad_s: float, seed: int):
+                 bias_walk_rad_s_sqrt_s: float, initial_bias_std_rad_s: float, seed: int,
+                 on_payload: bool = False):
         if control_hz % rate_hz:
             raise ValueError(f"gyro rate {rate_hz} Hz must divide the control rate {control_hz} Hz")
         sl, shape = layout.slices["Omega"]
         self._omega_idx = np.arange(sl.start, sl.stop).reshape(shape)
-        n = shape[0]
+        if on_payload:  # the payload's rates first, as the bodies of sandbox.measurements are ordered
+            sl0 = layout.slices["Omega0"][0]
+            self._omega_idx = np.concatenate([np.arange(sl0.start, sl0.stop)[None], self._omega_idx])
+        n = self._omega_idx.shape[0]
         self.dt = 1.0 / control_hz
         self.every = control_hz // rate_hz
         self.sigma = float(noise_rad_s)

@@ -5,6 +5,7 @@ gyro.py)."""
 
 from __future__ import annotations
 
+import numpy as np
 from numba import njit
 
 
@@ -35,3 +36,26 @@ def gyro_reading(truth, omega_idx, bias, draws, row, sigma, sigma_walk, walk_fir
             if walk_first:
                 bias[i, j] += sigma_walk * draws[row, 1, i, j]
             rate[i, j] = truth[omega_idx[i, j]] + bias[i, j] + sigma * draws[row, 0, i, j]
+
+
+@njit(cache=True)
+def accel_reading(truth, vel_idx, rot_idx, v_prev, period, g, bias, draws, row, sigma, sigma_walk, walk_first,
+                  force):
+    """Per body b and axis j, with (noise, walk) = draws[row]: first (if walk_first)
+    bias += sigma_walk walk; then force = R_b^T (a_b + g e3) + bias + sigma noise, where
+    a_b = (v_b - v_prev[b]) / period is the mean acceleration since the last reading; v_prev <- v_b.
+    v_b and R_b are read from the flat truth row at vel_idx[b] (3,) and rot_idx[b] (3, 3)."""
+    a = np.empty(3)
+    for b in range(vel_idx.shape[0]):
+        for j in range(3):
+            v = truth[vel_idx[b, j]]
+            a[j] = (v - v_prev[b, j]) / period
+            v_prev[b, j] = v
+        a[2] += g
+        for j in range(3):
+            if walk_first:
+                bias[b, j] += sigma_walk * draws[row, 1, b, j]
+            acc = 0.0
+            for m in range(3):
+                acc += truth[rot_idx[b, m, j]] * a[m]  # (R^T a)_j
+            force[b, j] = acc + bias[b, j] + sigma * draws[row, 0, b, j]

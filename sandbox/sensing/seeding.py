@@ -14,6 +14,7 @@ import numpy as np
 SENSING = 0x53454E53  # "SENS"
 MOCAP_ID = 1
 GYRO_ID = 2
+ACCELEROMETER_ID = 3
 
 
 def sensor_rng(seed: int, sensor_id: int) -> np.random.Generator:
