@@ -196,6 +196,17 @@ def test_thrust_first_keeps_thrust_and_the_tilt_axis():
     np.testing.assert_array_equal(act.reduced[0], [False, True, False])
 
 
+@pytest.mark.parametrize("f", [40.0, 41.0, 55.0, 0.0, -3.0])
+def test_thrust_first_at_a_thrust_limit_gives_up_the_moment_not_a_number(f):
+    """Asked for all four rotors' top (or bottom) thrust and a moment, thrust_first keeps the
+    thrust it can and drops the moment: no room is left for it. (Found in closed loop: at f = 40 N
+    round-off emptied the polygon of what fits and the speeds became NaN.)"""
+    act = rotors(desaturation="thrust_first")
+    got = achieved(act, f, [1.2, -0.7, 0.3])
+    assert np.isfinite(got).all() and np.isfinite(act.reduced).all()
+    np.testing.assert_allclose(got, [min(max(f, 0.0), 40.0), 0.0, 0.0, 0.0], atol=1e-6)
+
+
 def test_tilt_beyond_the_rotors_keeps_the_thrust_it_can():
     act = rotors(desaturation="tilt_first")
     got = achieved(act, 20.0, [3.0, 0.0, 0.0])  # 3 N m > the 1.69 N m the rotors can make

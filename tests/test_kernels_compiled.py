@@ -101,6 +101,7 @@ runs = [
         "aerodynamics.enabled": True, "aerodynamics.downwash.enabled": True, "wind.mean_mps": [2.0, 0.5, 0.0],
         "wind.turbulence.intensity": "light",
         "wind.gusts": [{"start_s": 0.05, "duration_s": 0.1, "velocity_mps": [0.0, 1.0, 0.0]}]}),
+    ("figure8.yaml", "baseline", {"sensing.model": "mocap_imu", "estimation.model": "filter"}),
 ]
 for scenario, controller, overrides in runs:
     simulate("scenarios/" + scenario, controller=controller, duration=0.1, overrides=overrides)

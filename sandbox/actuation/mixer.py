@@ -174,6 +174,8 @@ def mix(f, M, B, u_lo, u_hi, tilt_first, w_cmd, reduced, limit):
                 u[j] = thrust * b[j]
             _box_rows(u, d, e, u_lo, u_hi, cx, cy, r)
             alpha, beta = _lexmax(cx, cy, r, 8, 0.0, 1.0)
+            if math.isnan(alpha):  # at a thrust limit only (0, 0) fits, and round-off can lose it
+                alpha, beta = 0.0, 0.0
         elif not fits:
             _pair_rows(b, d, e, u_lo, u_hi, cx, cy, r)
             alpha = _lexmax(cx, cy, r, 12, 0.0, 1.0)[0]
