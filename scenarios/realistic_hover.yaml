@@ -1,0 +1,35 @@
+# hover.yaml with every realistic stage on (issue #13): rotors with motor lag, drag, a light breeze
+# with Dryden turbulence, motion capture late and noisy, and an IMU on every body feeding the filter.
+# The lower control levels are retuned for the motor lag (docs/reproduction.md, "The realistic
+# stages"): the paper's and the defaults' bandwidths are beyond what 30 ms rotors can follow.
+name: realistic_hover
+description: "hover with realistic stages: rotors (tau 30 ms), drag, a 2 m/s breeze with Dryden turbulence, 100 Hz motion capture 10 ms late, IMUs and the filter; lower levels retuned for the motor lag."
+seed: 0
+duration_s: 20
+rates: {physics_hz: 1000, control_hz: 500}
+payload: {mass_kg: 1.0, inertia_kgm2: [0.125, 0.125, 0.1666667]}
+quadrotors: {count: 3}
+cables: {length_m: 1.0, attachment_radius_m: 0.5, attachment_height_m: 0.1}
+controller:
+  name: baseline
+  reference: {payload_mass_kg: 1.0, payload_inertia_kgm2: [0.125, 0.125, 0.1666667]}
+  allocation: {cable_angle_deg: 30}
+  # A cascade a 30 ms motor can carry: attitude ~30 rad/s, cable ~8, payload ~4-6 (one level
+  # several times slower than the one below it).
+  payload: {kp: [16, 16, 36], kd: [8, 8, 12], kR: 16, kOmega: 8}
+  cable: {kq: 16, kw: 8}
+  attitude: {kR: [225, 225, 225], kOmega: [30, 30, 30]}
+trajectory:
+  type: hover
+  position_m: [0, 0, 1]
+actuation:
+  model: rotors
+  rotors: {time_constant_up_s: 0.03, time_constant_down_s: 0.03}
+aerodynamics: {enabled: true}
+wind:
+  mean_mps: [2.0, 0.0, 0.0]
+  # MIL-F-8785C low-altitude Dryden turbulence for a 2 m/s wind (sigma_w = 0.2 m/s). The standard's
+  # `light` preset assumes a 7.7 m/s wind; with it neither controller completes (docs/reproduction.md).
+  turbulence: {wind_speed_20ft_mps: 2.0}
+sensing: {model: mocap_imu}
+estimation: {model: filter}
