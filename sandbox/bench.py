@@ -144,6 +144,39 @@ def run_benchmark(duration: float = 10.0, echo=print, repeats: int = 3) -> dict:
     return figures
 
 
+def realistic_comparison(duration: float = 10.0, chunk: int = CHUNK_STEPS, echo=print) -> dict:
+    """The realistic stages beside the ideal ones: realistic_hover.yaml (rotors, drag, wind, motion
+    capture, IMUs, the filter) and hover.yaml (every stage ideal), stepped in alternating chunks in
+    this process, `duration` simulated seconds each."""
+    folder = DEFAULT_SCENARIO.parent
+    runners = {name: make_runner(folder / f"{name}.yaml", duration=duration, overrides=RATES)
+               for name in ("hover", "realistic_hover")}
+    wall = dict.fromkeys(runners, 0.0)
+    clock = time.perf_counter
+    with np.errstate(all="ignore"):
+        while any(r.k < r.total_steps for r in runners.values()):
+            for name, runner in runners.items():
+                start = clock()
+                for _ in range(chunk):
+                    if runner.k >= runner.total_steps or not runner.step():
+                        break
+                wall[name] += clock() - start
+    out = {}
+    for name, runner in runners.items():
+        runner.a.plant.close()
+        steps = max(runner.k, 1)
+        out[name] = {"rtf": runner.k * runner.control_dt / wall[name], "us_per_control_step": wall[name] / steps * 1e6,
+                     "status": runner.status.value,
+                     **{k.replace("_s", "_us"): v / steps * 1e6 for k, v in runner.timings.as_dict().items()}}
+    ideal, real = out["hover"], out["realistic_hover"]
+    echo(f"realistic stages beside ideal ones (hover, {duration:g} s simulated each, same process):")
+    for label, f in (("ideal stages   ", ideal), ("realistic      ", real)):
+        echo(f"  {label}{f['rtf']:6.2f} x real time   ({f['us_per_control_step']:6.1f} us per control step: " +
+             ", ".join(f"{name} {f[name + '_us']:.1f}" for name in SECTIONS) + ")")
+    echo(f"  realistic / ideal cost per step {real['us_per_control_step'] / ideal['us_per_control_step']:.2f}")
+    return out
+
+
 def solver_comparison(echo=print) -> list[dict]:
     """The evidence behind the default solver: rod stretch and cost per physics step for each
     solver, on the circle scenario's closed loop (1 kg) and with a 5 kg payload (group B's mass)."""

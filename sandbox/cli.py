@@ -178,7 +178,7 @@ def cmd_bench(args) -> int:
 
         figures = run_web_benchmarks(duration=60.0 if args.duration is None else args.duration)
     else:
-        from sandbox.bench import run_benchmark, scale_benchmark, solver_comparison
+        from sandbox.bench import realistic_comparison, run_benchmark, scale_benchmark, solver_comparison
 
         if args.scale:
             print("scale: circle scenario, 1000 Hz physics, 500 Hz control, logging on")
@@ -188,6 +188,7 @@ def cmd_bench(args) -> int:
             figures = solver_comparison()
         else:
             figures = run_benchmark(duration=10.0 if args.duration is None else args.duration)
+            figures["realistic"] = realistic_comparison(duration=10.0 if args.duration is None else args.duration)
     if args.json:
         Path(args.json).write_text(json.dumps(figures, indent=2) + "\n")
     return EXIT_OK

@@ -42,6 +42,7 @@ def warm() -> float:
     for controller in ("baseline", "adaptive_neuro"):
         simulate(SCENARIOS / "hover.yaml", controller=controller, duration=0.01)
     simulate(SCENARIOS / "hover.yaml", controller="adaptive_neuro", duration=0.01, overrides=REALISTIC)
+    simulate(SCENARIOS / "realistic_hover.yaml", controller="baseline", duration=0.01)  # the IMU filter
     _solve_one_bounded_allocation()
     return time.perf_counter() - start
 
