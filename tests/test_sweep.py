@@ -136,3 +136,25 @@ def test_set_fixes_a_field_of_every_run_and_resume_refuses_changed_settings(tmp_
             run_sweep(load_sweep(changed), tmp_path / "s", resume=True, progress=False)
     with pytest.raises(ConfigError, match="both swept and fixed by set"):
         load_sweep({**spec, "set": {"payload.mass_kg": 3.0}})
+
+
+def test_also_moves_more_fields_with_an_axis(tmp_path):
+    """`also` gives other fields the axis's value in every run: here a rotor's spin-down time constant
+    follows its spin-up one, so each run's scenario has the one motor lag both ways. A field tied
+    twice, or tied and swept or fixed, is refused."""
+    spec = {"base": "scenarios/hover.yaml", "duration_s": 0.2, "set": {"actuation.model": "rotors"},
+            "axes": [{"field": "actuation.rotors.time_constant_up_s", "values": [0.01, 0.04],
+                      "also": ["actuation.rotors.time_constant_down_s"]}]}
+    sweep = load_sweep(spec)
+    got = [sweep.overrides(run) for run in sweep.runs]
+    assert [(o["actuation.rotors.time_constant_up_s"], o["actuation.rotors.time_constant_down_s"]) for o in got] \
+        == [(0.01, 0.01), (0.04, 0.04)]
+    from sandbox.config.load import load_scenario
+
+    rotors = load_scenario(spec["base"], got[1]).actuation.rotors
+    assert rotors.time_constant_up_s == rotors.time_constant_down_s == 0.04
+    assert sweep.manifest()["tied"] == {"actuation.rotors.time_constant_down_s": "actuation.rotors.time_constant_up_s"}
+    for bad in ("actuation.rotors.time_constant_up_s", "actuation.model"):  # an axis itself, a fixed field
+        axes = [{**spec["axes"][0], "also": [bad]}]
+        with pytest.raises(ConfigError, match="already swept, tied or fixed by set"):
+            load_sweep({**spec, "axes": axes})

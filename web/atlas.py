@@ -122,6 +122,8 @@ class AtlasView:
         xv, yv = self.x["values"][i], self.y["values"][j]
         label = f"{self._short(self.x)} = {self.x_labels[i]}, {self._short(self.y)} = {self.y_labels[j]}, seed {seed}"
         overrides = {**self.spec.get("set", {}), self.x["field"]: xv, self.y["field"]: yv}
+        for axis, value in ((self.x, xv), (self.y, yv)):  # fields tied to an axis take its value too
+            overrides.update({other: value for other in axis.get("also", [])})
         return self._Cell(label, Path(self.base), overrides, seed, controller, self.spec.get("duration_s"))
 
     def open(self, i: int, j: int, controller: str | None = None, seed: int | None = None) -> None:

@@ -47,6 +47,7 @@ class AtlasAxis(msgspec.Struct, forbid_unknown_fields=True, kw_only=True, frozen
     values: Annotated[list[Any], msgspec.Meta(min_length=1)] | None = None
     label: str | None = None  # words for the plot; the field name and unit are always shown
     unit: str | None = None  # default: from the field name's suffix (payload.mass_kg -> kg)
+    also: list[str] = []  # more fields that take the axis's value (sweep files' `also`)
 
 
 class AtlasFile(msgspec.Struct, forbid_unknown_fields=True, kw_only=True, frozen=True):
@@ -66,9 +67,11 @@ class AxisInfo:
     values: list
     scale: str  # "linear", "log" or "category" (values that are not increasing numbers)
     label: str  # field, unit and words, for the plot
+    also: tuple = ()  # more fields that take the axis's value
 
     def as_dict(self) -> dict:
-        return {"field": self.field, "values": self.values, "scale": self.scale, "label": self.label}
+        tied = {"also": list(self.also)} if self.also else {}
+        return {"field": self.field, "values": self.values, "scale": self.scale, "label": self.label, **tied}
 
 
 @dataclass(frozen=True)
@@ -121,7 +124,7 @@ def _axis(axis: AtlasAxis, where: str) -> AxisInfo:
     unit = axis.unit if axis.unit is not None else unit_of(axis.field)
     unit = f" [{unit}]" if unit else ""
     label = f"{axis.label}{unit}\n{axis.field}" if axis.label else f"{axis.field}{unit}"
-    return AxisInfo(axis.field, values, scale, label)
+    return AxisInfo(axis.field, values, scale, label, tuple(axis.also))
 
 
 def load_atlas(source: str | Path | dict) -> Atlas:
@@ -145,7 +148,8 @@ def load_atlas(source: str | Path | dict) -> Atlas:
     base = resolve_base(spec.base, atlas_dir, "atlas")
     sweep = load_sweep({
         "name": spec.name, "base": str(base), "duration_s": spec.duration_s, "set": dict(spec.set),
-        "axes": [{"field": axes[0].field, "values": axes[0].values}, {"field": axes[1].field, "values": axes[1].values},
+        "axes": [{"field": axes[0].field, "values": axes[0].values, "also": list(spec.axes[0].also)},
+                 {"field": axes[1].field, "values": axes[1].values, "also": list(spec.axes[1].also)},
                  {"field": "controller.name", "values": list(spec.controllers)}, {"field": "seed", "values": seeds}],
     }, what="atlas")
     return Atlas(spec.name, spec.description, axes, list(spec.controllers), seeds, sweep)

@@ -16,7 +16,7 @@ from sandbox.sweep.spec import Sweep
 from sandbox.sweep.worker import run_one
 
 
-RUN_INPUTS = ("base", "duration_s", "set", "runs")  # what --resume must find unchanged in DIR/manifest.json
+RUN_INPUTS = ("base", "duration_s", "set", "tied", "runs")  # what --resume must find unchanged in DIR/manifest.json
 
 
 def _plain(value):

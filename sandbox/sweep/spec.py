@@ -33,6 +33,9 @@ class Axis(msgspec.Struct, forbid_unknown_fields=True, kw_only=True, frozen=True
     uniform: tuple[float, float] | None = None
     samples: Annotated[int, msgspec.Meta(ge=1)] | None = None
     seed: Annotated[int, msgspec.Meta(ge=0)] = 0
+    # More fields that take this axis's value in every run (e.g. a rotor's spin-up and spin-down
+    # time constants moved as one); they are not columns of their own.
+    also: list[str] = []
 
 
 class SweepFile(msgspec.Struct, forbid_unknown_fields=True, kw_only=True, frozen=True):
@@ -64,16 +67,20 @@ class Sweep:
     fields: list[str]
     runs: list[Run]
     fixed: dict = dataclasses.field(default_factory=dict)  # the sweep file's `set`
+    tied: dict = dataclasses.field(default_factory=dict)  # field -> the axis field whose value it takes
 
     def overrides(self, run: Run) -> dict:
         merged = {"duration_s": self.duration_s} if self.duration_s is not None else {}
         merged.update(self.fixed)
         merged.update(run.values)
+        merged.update({other: run.values[axis] for other, axis in self.tied.items()})
         return merged
 
     def manifest(self) -> dict:
-        # `set` only when given, so that a folder written before it existed still resumes.
+        # `set` and `tied` only when given, so that a folder written before they existed still resumes.
         fixed = {"set": self.fixed} if self.fixed else {}
+        if self.tied:
+            fixed["tied"] = self.tied
         return {"name": self.name, "base": str(self.base), "duration_s": self.duration_s, **fixed,
                 "fields": self.fields, "runs": [{"run_id": r.run_id, "values": r.values} for r in self.runs]}
 
@@ -135,6 +142,12 @@ def load_sweep(source: str | Path | dict, what: str = "sweep") -> Sweep:
             raise ConfigError(f"axes[{i}].field", f"'{axis.field}' is both swept and fixed by set")
         fields.append(axis.field)
         grids.append(axis_values(axis, f"axes[{i}]"))
+    tied = {}
+    for i, axis in enumerate(spec.axes):
+        for other in axis.also:
+            if other in fields or other in tied or other in spec.set:
+                raise ConfigError(f"axes[{i}].also", f"'{other}' is already swept, tied or fixed by set")
+            tied[other] = axis.field
     combos = list(itertools.product(*grids))
     width = max(4, len(str(len(combos) - 1)))
     runs = [Run(k, f"r{k:0{width}d}", dict(zip(fields, combo))) for k, combo in enumerate(combos)]
@@ -142,7 +155,7 @@ def load_sweep(source: str | Path | dict, what: str = "sweep") -> Sweep:
     fixed = dict(spec.set)
     if what == "sweep" and spec.log == "decimated" and "log.rate_hz" not in fixed and "log.rate_hz" not in fields:
         fixed["log.rate_hz"] = decimated_rate(load_scenario(scenario).rates.control_hz)
-    sweep = Sweep(spec.name, base, spec.duration_s, fields, runs, fixed)  # parsed once: YAML parsing is most of a load's ~40 ms
+    sweep = Sweep(spec.name, base, spec.duration_s, fields, runs, fixed, tied)  # parsed once: YAML parsing is most of a load's ~40 ms
     for run in runs:  # fail fast: every scenario is valid before any simulation starts
         try:
             load_scenario(scenario, sweep.overrides(run))
