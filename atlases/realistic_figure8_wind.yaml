@@ -10,8 +10,8 @@ base: ../scenarios/realistic_figure8.yaml
 duration_s: 20
 axes:
   - {field: wind.mean_mps, values: [[0.5, 0, 0], [2.0, 0, 0], [4.0, 0, 0], [6.0, 0, 0], [8.0, 0, 0], [10.0, 0, 0]],
-     label: mean wind (along x)}
+     label: mean wind}
   - {field: wind.turbulence.wind_speed_20ft_mps, values: [0.0, 1.0, 2.0, 7.7, 15.4, 23.1],
-     label: "turbulence W20 (7.7 light, 15.4 moderate, 23.1 severe)"}
+     label: turbulence W20}
 controllers: [baseline, adaptive_neuro]
 seeds: 2
