@@ -176,7 +176,8 @@ def test_rotor_colours_flag_the_rotors_at_a_limit():
 
 @pytest.fixture(scope="module")
 def atlas_dir(tmp_path_factory):
-    """A 2 x 1 atlas of hover, 0.4 s: a light and a heavy payload (beyond the thrust limit)."""
+    """A 2 x 1 atlas of hover, 0.4 s: a light and a heavy payload (beyond the thrust limit); the
+    second axis also sets a field of its own (`also`), which the opened cell must carry."""
     from sandbox.atlas import load_atlas, run_atlas
 
     root = tmp_path_factory.mktemp("atlas")
@@ -184,7 +185,8 @@ def atlas_dir(tmp_path_factory):
     spec.write_text(f"name: web_cells\nbase: {HOVER}\nduration_s: 0.4\n"
                     "set: {divergence.max_position_error_m: 0.05}\n"
                     "axes:\n  - {field: payload.mass_kg, values: [1.0, 14.0]}\n"
-                    "  - {field: controller.allocation.cable_angle_deg, values: [30.0]}\n"
+                    "  - {field: controller.allocation.cable_angle_deg, values: [30.0],\n"
+                    "     also: [divergence.max_attitude_error_deg]}\n"
                     "controllers: [baseline]\nseeds: [3]\n")
     run_atlas(load_atlas(spec), root / "out", workers=2, progress=False)
     return root / "out"
@@ -201,6 +203,7 @@ def test_an_atlas_cell_opens_its_scenario_live_and_flies_the_run_the_atlas_recor
             s = app.runner.a.scenario
             assert s.payload.mass_kg == [1.0, 14.0][i] and s.seed == 3 and s.controller.name == "baseline"
             assert s.divergence.max_position_error_m == 0.05 and app.runner.duration == 0.4
+            assert s.divergence.max_attitude_error_deg == 30.0  # tied to the second axis by `also`
             assert app.state.cell.startswith(f"mass_kg = {[1, 14][i]}")
             while app.advance(100):
                 pass
