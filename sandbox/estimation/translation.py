@@ -21,7 +21,7 @@ u = R f_meas - g e3 drives the chain: p_dot = v, v_dot = u + c + n_a, c_dot = w_
 with Q_2, Q_3 the forms above, q_a the accelerometer's white-noise density and q_c the offset's.
 
 `transition` and `process_noise` run once at start-up (numpy); `predict`, `update`, `extrapolate`,
-`add_input` and `advance_means` run per control step, compiled.
+`transition_means`, `add_input` and `advance_means` run per control step, compiled.
 """
 
 from __future__ import annotations
@@ -55,11 +55,10 @@ def process_noise(d: int, tau: float, q: float) -> np.ndarray:
 
 
 @njit(cache=True)
-def predict(X, P, F, Q):
-    """One step for every body: X[b, j] <- F X[b, j], P[b] <- F P[b] F^T + Q[b]."""
+def transition_means(X, F):
+    """X[b, j] <- F X[b, j] for every body b and axis j."""
     nb, _, d = X.shape
     tmp = np.empty(d)
-    fp = np.empty((d, d))
     for b in range(nb):
         for j in range(3):
             for i in range(d):
@@ -69,6 +68,15 @@ def predict(X, P, F, Q):
                 tmp[i] = acc
             for i in range(d):
                 X[b, j, i] = tmp[i]
+
+
+@njit(cache=True)
+def predict(X, P, F, Q):
+    """One step for every body: X[b, j] <- F X[b, j], P[b] <- F P[b] F^T + Q[b]."""
+    nb, _, d = X.shape
+    fp = np.empty((d, d))
+    transition_means(X, F)
+    for b in range(nb):
         for i in range(d):
             for k in range(d):
                 acc = 0.0
@@ -138,15 +146,5 @@ def add_input(X, tau, u):
 @njit(cache=True)
 def advance_means(X, F, tau, u):
     """X[b, j] <- F X[b, j] + G u[b, j]: the means one step on, without their covariance."""
-    nb, _, d = X.shape
-    tmp = np.empty(d)
-    for b in range(nb):
-        for j in range(3):
-            for i in range(d):
-                acc = 0.0
-                for k in range(d):
-                    acc += F[i, k] * X[b, j, k]
-                tmp[i] = acc
-            for i in range(d):
-                X[b, j, i] = tmp[i]
+    transition_means(X, F)
     add_input(X, tau, u)
