@@ -265,6 +265,11 @@ CASES = [
     Case("gyro-rate-above-control-rate", "sensing: {model: mocap_gyro, gyro: {rate_hz: 1000}}\n",
          "sensing.gyro.rate_hz", ("must divide rates.control_hz (500)", "got 1000")),
     Case("gyro-rate-negative", "sensing: {gyro: {rate_hz: -5}}\n", "sensing.gyro.rate_hz", (">= 1", "got -5")),
+    Case("accelerometer-negative-noise", "sensing: {accelerometer: {noise_mps2: -0.1}}\n",
+         "sensing.accelerometer.noise_mps2", (">= 0", "got -0.1")),
+    Case("imu-filter-with-constant-velocity", "sensing: {model: mocap_imu}\nestimation: {model: filter, translation: "
+         "{type: constant_velocity}}\n", "estimation.translation.type",
+         ("mocap_imu", "allowed: 'constant_acceleration'", "got 'constant_velocity'")),
     Case("gyro-infinite-noise", "sensing: {gyro: {noise_rad_s: .inf}}\n", "sensing.gyro.noise_rad_s",
          ("<= 10", "got inf")),
     Case("gyro-string-bias-walk", "sensing: {gyro: {bias_walk_rad_s_sqrt_s: small}}\n",
