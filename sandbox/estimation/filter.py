@@ -13,6 +13,12 @@ fused exactly, and the output is that estimate carried forward to step k:
 This is exact for a linear filter (the same numbers as fusing each sample at its own time and
 predicting to now) at the cost of h extra gyro steps per quadrotor and sample.
 
+With an IMU on every body (sensing.model mocap_imu, `FilterParams.imu`) the payload's attitude is
+gyro-driven like a quadrotor's (beta is then its gyro bias, Omega0 the reading minus it), and every
+body's translation is driven by its accelerometer, u = R f - g e3 (translation.py): the lagged
+filter takes step k - lag's reading turned by the attitude just carried there, and the output
+replays the last h gyro and accelerometer readings, attitude first, then translation.
+
 Gyro readings are integrated with the trapezoidal rule, R <- R exp([((w_{k-1} + w_k) / 2 - b) dt]_x),
 whose error is third order in dt (the held reading of a zero-order hold leaves dt/2 times every change
 of rate as an attitude error). The per-step path is one compiled call (`_step`).
@@ -77,7 +83,7 @@ def workspace_layout(n: int, d: int, lag: int) -> Layout:
         ("Qt", (nb, d, d)),  # Q(dt) per body
         ("Fh", (lag + 1, d, d)),  # F(h dt), h = 0 .. lag
         ("Ra", (nb, 3, 3)),  # attitude at the lagged time
-        ("Ba", (nb, 3)),  # beta: payload Omega0, quadrotor gyro biases
+        ("Ba", (nb, 3)),  # beta: payload Omega0 (its gyro bias with an IMU), quadrotor gyro biases
         ("Pa", (nb, 6, 6)),  # attitude error covariances
         ("Rc", (nb, 3, 3)),  # gyro-driven attitudes now (lagged + gyro replay); row 0 with an IMU only
         ("ring", (lag + 2, nb, 3)),  # gyro readings of steps k - lag - 1 .. k; row 0 with an IMU only
@@ -102,9 +108,8 @@ class KinematicFilter:
         ws_layout = workspace_layout(n, d, self.lag)
         self.workspace = np.zeros(ws_layout.size)
         w = {name: ws_layout.view(self.workspace, name) for name in ws_layout.slices}  # views: writes land in it
-        # dims: n, d, lag, then the start of every workspace part and of every output field
-        self.dims = np.array([n, d, self.lag, int(p.imu)]
-                             + [ws_layout.slices[f][0].start for f, _ in ws_layout.fields] + [ws_layout.size]
+        # dims: n, d, lag, imu (0/1), then the start of every workspace part and of every output field
+        self.dims = np.array([n, d, self.lag, int(p.imu)] + [ws_layout.slices[f][0].start for f, _ in ws_layout.fields]
                              + [layout.slices[f][0].start for f in FIELDS], dtype=np.int64)
         init = {f: layout.view(np.asarray(initial_state, dtype=float), f) for f in FIELDS}
         w["X"][0, :, 0], w["X"][0, :, 1] = init["x0"], init["v0"]
@@ -176,7 +181,7 @@ def _views(ws, dims):
     """The workspace parts of `workspace_layout`, as arrays of their shapes (views, no copies)."""
     n, d, lag = dims[0], dims[1], dims[2]
     nb = n + 1
-    o = dims[4:19]
+    o = dims[4:18]
     return (ws[o[0]:o[1]].reshape((nb, 3, d)), ws[o[1]:o[2]].reshape((nb, d, d)), ws[o[2]:o[3]].reshape((d, d)),
             ws[o[3]:o[4]].reshape((nb, d, d)), ws[o[4]:o[5]].reshape((lag + 1, d, d)),
             ws[o[5]:o[6]].reshape((nb, 3, 3)), ws[o[6]:o[7]].reshape((nb, 3)), ws[o[7]:o[8]].reshape((nb, 6, 6)),
@@ -277,7 +282,7 @@ def _step(k, fresh, z_pos, z_rot, valid, gyro, accel, ws, dims, out):
                 pos[b, j] = Xc[b, j, 0]
                 vel[b, j] = Xc[b, j, 1]
     # 4. The state row, in sandbox.state.state_layout order (FIELDS).
-    o = dims[19:]  # where each field of FIELDS starts in the row
+    o = dims[18:]  # where each field of FIELDS starts in the row
     o_x0, o_v0, o_R0, o_W0, o_x, o_v, o_R, o_W, o_q, o_w, o_t, o_s = (o[0], o[1], o[2], o[3], o[4], o[5], o[6],
                                                                      o[7], o[8], o[9], o[10], o[11])
     W0 = np.empty(3)
