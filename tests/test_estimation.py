@@ -101,17 +101,20 @@ def test_latency_compensation_is_exact_for_modelled_motion():
 
 
 # ------------------------------------------------------------------ latency
+@pytest.mark.parametrize("model", ["mocap_gyro", "mocap_imu"])
 @pytest.mark.parametrize("latency_s", [0.0, 0.01, 0.02])
-def test_a_step_in_position_reaches_the_estimate_exactly_one_latency_later(latency_s):
+def test_a_step_in_position_reaches_the_estimate_exactly_one_latency_later(latency_s, model):
     """The payload's measured position jumps 5 cm at capture step ks. With the same seed (same
     noise), the estimates with and without the jump are identical bit for bit before ks + lag and
-    differ from ks + lag on, where the first sample taken after the jump arrives."""
+    differ from ks + lag on, where the first sample taken after the jump arrives. With an IMU too:
+    the jump is in the position only, so the accelerometers read the same, and the replay of the
+    late sample must not leak it into any earlier output."""
     lag, ks = round(latency_s * HZ), 1000  # ks: a capture step of the 100 Hz motion capture
     t = np.arange(0, 2.5, DT)
     rows = sm.circle(t)
     jumped = rows.copy()
     jumped[ks:, LAYOUT.slices["x0"][0].start] += 0.05
-    cfg = SensingConfig(model="mocap_gyro", mocap=MocapConfig(latency_s=latency_s))
+    cfg = SensingConfig(model=model, mocap=MocapConfig(latency_s=latency_s))
     a, _, _ = sm.run(rows, cfg, FILTER, seed=4)
     b, _, _ = sm.run(jumped, cfg, FILTER, seed=4)
     differs = np.flatnonzero((a != b).any(axis=1))
