@@ -20,18 +20,11 @@ import numpy as np
 
 from sandbox.layout import Layout
 from sandbox.measurements import AccelSample
+from sandbox.sensing.indices import body_indices
 from sandbox.sensing.kernels import accel_reading
-from sandbox.sensing.mocap import pose_indices
 from sandbox.sensing.seeding import ACCELEROMETER_ID, sensor_rng
 
 BLOCK = 1024  # readings of noise drawn at once
-
-
-def velocity_indices(layout: Layout) -> np.ndarray:
-    """(n + 1, 3) indices of every body's velocity in the flat state row, payload first."""
-    cols = [layout.slices[name][0] for name in ("v0", "v")]
-    return np.concatenate([np.arange(cols[0].start, cols[0].stop)[None],
-                           np.arange(cols[1].start, cols[1].stop).reshape(-1, 3)])
 
 
 class Accelerometer:
@@ -39,8 +32,8 @@ class Accelerometer:
                  bias_walk_mps2_sqrt_s: float, initial_bias_std_mps2: float, gravity_mps2: float, seed: int):
         if control_hz % rate_hz:
             raise ValueError(f"accelerometer rate {rate_hz} Hz must divide the control rate {control_hz} Hz")
-        self._vel_idx = velocity_indices(layout)
-        self._rot_idx = pose_indices(layout)[1]
+        self._vel_idx = body_indices(layout, "v0", "v")
+        self._rot_idx = body_indices(layout, "R0", "R")
         nb = self._vel_idx.shape[0]
         self.dt = 1.0 / control_hz
         self.every = control_hz // rate_hz

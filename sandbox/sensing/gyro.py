@@ -21,6 +21,7 @@ import numpy as np
 
 from sandbox.layout import Layout
 from sandbox.measurements import GyroSample
+from sandbox.sensing.indices import body_indices, field_indices
 from sandbox.sensing.kernels import gyro_reading
 from sandbox.sensing.seeding import GYRO_ID, sensor_rng
 
@@ -33,11 +34,8 @@ class Gyroscope:
                  on_payload: bool = False):
         if control_hz % rate_hz:
             raise ValueError(f"gyro rate {rate_hz} Hz must divide the control rate {control_hz} Hz")
-        sl, shape = layout.slices["Omega"]
-        self._omega_idx = np.arange(sl.start, sl.stop).reshape(shape)
-        if on_payload:  # the payload's rates first, as the bodies of sandbox.measurements are ordered
-            sl0 = layout.slices["Omega0"][0]
-            self._omega_idx = np.concatenate([np.arange(sl0.start, sl0.stop)[None], self._omega_idx])
+        # with the payload's rates first, as the bodies of sandbox.measurements are ordered
+        self._omega_idx = body_indices(layout, "Omega0", "Omega") if on_payload else field_indices(layout, "Omega")
         n = self._omega_idx.shape[0]
         self.dt = 1.0 / control_hz
         self.every = control_hz // rate_hz

@@ -21,6 +21,7 @@ import numpy as np
 from sandbox.conventions import expm_so3
 from sandbox.layout import Layout
 from sandbox.measurements import MocapSample
+from sandbox.sensing.indices import body_indices
 from sandbox.sensing.kernels import mocap_sample
 from sandbox.sensing.seeding import MOCAP_ID, sensor_rng
 
@@ -30,13 +31,7 @@ BLOCK = 256  # samples of noise drawn at once: one Generator call per block inst
 def pose_indices(layout: Layout) -> tuple[np.ndarray, np.ndarray]:
     """Indices into the flat state row of the (n + 1, 3) positions and (n + 1, 3, 3) rotations,
     payload first, so that one `take` gathers every body's pose."""
-    def cols(name):
-        sl, shape = layout.slices[name]
-        return np.arange(sl.start, sl.stop).reshape(shape)
-
-    pos = np.concatenate([cols("x0")[None], cols("x")])
-    rot = np.concatenate([cols("R0")[None], cols("R")])
-    return pos, rot
+    return body_indices(layout, "x0", "x"), body_indices(layout, "R0", "R")
 
 
 class MotionCapture:
