@@ -31,7 +31,7 @@ from sandbox.layout import Layout
 from sandbox.log import RunLog
 from sandbox.metrics import MetricsAccumulator
 from sandbox.plant.inputs import payload_wrench, plant_wrenches, scaled_disturbances
-from sandbox.references import REFERENCE_LAYOUT
+from sandbox.references import REFERENCE_LAYOUT, reference_rows
 from sandbox.runner_kernels import ATTITUDE, NON_FINITE, POSITION, TILT, divergence, write_row
 from sandbox.state import state_layout, state_views
 
@@ -160,9 +160,7 @@ class Runner:
     def _refill(self) -> None:
         self._block_start = self.k
         times = (self.k + np.arange(BLOCK_STEPS)) * self.control_dt
-        r = self.a.trajectory.sample(times)
-        self._ref_rows = np.ascontiguousarray(
-            np.concatenate([r.x, r.v, r.a, r.R.reshape(-1, 9), r.Omega, r.Omega_dot, r.j], axis=1))
+        self._ref_rows = reference_rows(self.a.trajectory, times)
         self._dist_rows = np.ascontiguousarray(self.a.disturbances.sample_rows(times))
 
     def step(self) -> bool:

@@ -32,7 +32,7 @@ from sandbox.envs.reward import clip_action, step_costs
 from sandbox.envs.stages import ActionCommand, Lookahead, SharedRead, SpeedDrivenRotors
 from sandbox.errors import ConfigError
 from sandbox.layout import Layout
-from sandbox.references import REFERENCE_LAYOUT
+from sandbox.references import REFERENCE_LAYOUT, reference_rows
 from sandbox.runner import ExitStatus, Runner
 from sandbox.runner_kernels import divergence
 from sandbox.state import state_layout
@@ -266,9 +266,7 @@ class CableTransportEnv(gym.Env):
         i = k - self._ref_start
         if self._ref_start < 0 or not 0 <= i < REF_BLOCK:
             self._ref_start, i = k, 0
-            r = self._trajectory.sample((k + np.arange(REF_BLOCK)) * self._control_dt)
-            self._ref_rows = np.ascontiguousarray(  # REFERENCE_LAYOUT order
-                np.concatenate([r.x, r.v, r.a, r.R.reshape(-1, 9), r.Omega, r.Omega_dot, r.j], axis=1))
+            self._ref_rows = reference_rows(self._trajectory, (k + np.arange(REF_BLOCK)) * self._control_dt)
         return self._ref_rows[i]
 
     def _observe(self):

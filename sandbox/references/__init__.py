@@ -1,5 +1,7 @@
 """Payload reference trajectories (position to jerk, attitude to angular acceleration)."""
 
+import numpy as np
+
 from sandbox.layout import Layout
 from sandbox.references.trajectories import Reference, Trajectory, build_trajectory
 
@@ -7,4 +9,12 @@ from sandbox.references.trajectories import Reference, Trajectory, build_traject
 REFERENCE_LAYOUT = Layout([("x0_ref", (3,)), ("v0_ref", (3,)), ("a0_ref", (3,)), ("R0_ref", (3, 3)),
                            ("Omega0_ref", (3,)), ("Omega0_dot_ref", (3,)), ("j0_ref", (3,))])
 
-__all__ = ["REFERENCE_LAYOUT", "Reference", "Trajectory", "build_trajectory"]
+
+
+def reference_rows(trajectory: Trajectory, times: np.ndarray) -> np.ndarray:
+    """(len(times), REFERENCE_LAYOUT.size): the reference row of each time, in the layout's order."""
+    r = trajectory.sample(times)
+    return np.ascontiguousarray(np.concatenate([r.x, r.v, r.a, r.R.reshape(-1, 9), r.Omega, r.Omega_dot, r.j], axis=1))
+
+
+__all__ = ["REFERENCE_LAYOUT", "Reference", "Trajectory", "build_trajectory", "reference_rows"]
