@@ -2,9 +2,11 @@
 
 Both figures come from the same world (the default 3-quadrotor circle scenario, 1 kHz physics,
 500 Hz control, logging on), so their ratio is meaningful on any machine: bare physics steps the
-plant with a held wrench applied before every physics step and runs no controller. The two are
-timed in alternating chunks of control steps within one pass, so a load that comes and goes on a
-shared machine slows both alike and the ratio stays put; docs/performance.md reads the figures.
+plant with a held wrench applied before every physics step and runs no controller. Beside them run
+three reference layers that each leave something out (the API floor, the core loop, the compiled
+loop: sandbox/bench_layers.py), so the gap can be read part by part. All are timed in alternating
+chunks of control steps within one pass, so a load that comes and goes on a shared machine slows
+them alike and the ratios stay put; docs/performance.md reads the figures.
 """
 
 from __future__ import annotations
@@ -15,10 +17,9 @@ from pathlib import Path
 import numpy as np
 
 from sandbox.api import make_runner
-from sandbox.plant.quiet import quiet_native_stdout
-
-with quiet_native_stdout():
-    import pybullet as pb
+from sandbox.bench_layers import CompiledLoop, api_floor, core_loop
+from sandbox.references import reference_rows
+from sandbox.runner import BLOCK_STEPS
 
 DEFAULT_SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "circle.yaml"
 RATES = {"rates.physics_hz": 1000, "rates.control_hz": 500}
@@ -28,43 +29,25 @@ SECTIONS = ("physics", "readout", "controller", "logging")
 SECTION_NOTES = {"physics": "plant.step: wrench re-applied + stepSimulation, per physics step",
                  "readout": "block refill (references, disturbances), reference row, plant.read_state",
                  "controller": "controller.update",
-                 "logging": "disturbance row, plant.hold, divergence check, log row"}
+                 "logging": "disturbance row, actuator, body wrenches, plant.apply, divergence check, log row"}
 
 
+LAYERS = ("api_floor", "core_loop", "compiled_loop")  # sandbox/bench_layers.py
 CHUNK_STEPS = 250  # control steps of one, then of the other, in turn
 
 
-def _readout_calls(plant):
-    """One control step of the API floor: only the PyBullet calls `read_state` must make (pose,
-    velocity and rotation matrix of every body, each cable's constraint force), with none of the
-    Python around them. A controller that cost nothing could run no faster than this."""
-    c = plant.client
-    pose, velocity, matrix, constraint = (pb.getBasePositionAndOrientation, pb.getBaseVelocity,
-                                          pb.getMatrixFromQuaternion, pb.getConstraintState)
-    bodies, joints = [plant.payload, *plant.quads], plant.payload_joints
-
-    def calls() -> None:
-        for body in bodies:
-            matrix(pose(body, c)[1])
-            velocity(body, c)
-        for joint in joints:
-            constraint(joint, c)
-
-    return calls
-
-
 def measure(duration: float, chunk: int = CHUNK_STEPS) -> dict:
-    """One pass: the closed loop, bare physics and the API floor of the same world, `duration`
-    simulated seconds each, timed in alternating chunks of `chunk` control steps."""
-    loop_runner = make_runner(DEFAULT_SCENARIO, duration=duration, overrides=RATES)
-    bare_runner = make_runner(DEFAULT_SCENARIO, duration=duration, overrides=RATES)
-    floor_runner = make_runner(DEFAULT_SCENARIO, duration=duration, overrides=RATES)
+    """One pass: the closed loop, bare physics and the three reference layers of the same world
+    (sandbox/bench_layers.py), `duration` simulated seconds each, timed in alternating chunks of
+    `chunk` control steps."""
+    loop_runner, bare_runner, floor_runner, core_runner, compiled_runner = (
+        make_runner(DEFAULT_SCENARIO, duration=duration, overrides=RATES) for _ in range(5))
     plant, substeps = bare_runner.a.plant, bare_runner.substeps
-    floor_plant = floor_runner.a.plant
-    floor_reads = _readout_calls(floor_plant)
+    compiled = CompiledLoop(compiled_runner)
+    layers = {"api_floor": api_floor(floor_runner), "core_loop": core_loop(core_runner), "compiled_loop": compiled.step}
     clock = time.perf_counter
-    floor_wall = 0.0
     loop_wall = bare_wall = 0.0
+    layer_wall = dict.fromkeys(layers, 0.0)
     bare_steps = 0
     running = True
     with np.errstate(all="ignore"):  # as in Runner.run
@@ -80,36 +63,50 @@ def measure(duration: float, chunk: int = CHUNK_STEPS) -> dict:
             for _ in range(todo):  # the rest-state wrench stays held and is re-applied before every step
                 plant.step(substeps)
             bare_wall += clock() - start
-            start = clock()
-            for _ in range(todo):
-                floor_reads()
-                floor_plant.step(substeps)
-            floor_wall += clock() - start
+            for name, one_step in layers.items():
+                start = clock()
+                for _ in range(todo):
+                    one_step()
+                layer_wall[name] += clock() - start
             bare_steps += todo
-    loop_runner.a.plant.close()
-    plant.close()
-    floor_plant.close()
+    # The 1000-step blocks of references and disturbances each loop samples: their cost per step.
+    times = np.arange(BLOCK_STEPS) * loop_runner.control_dt
+    start = clock()
+    reference_rows(loop_runner.a.trajectory, times)
+    references_s = clock() - start
+    loop_runner.a.disturbances.sample_rows(times)
+    disturbances_s = clock() - start - references_s
+    for runner in (loop_runner, bare_runner, floor_runner, core_runner, compiled_runner):
+        runner.a.plant.close()
     steps = loop_runner.k
     split = loop_runner.timings.as_dict()
     per_step = {k.replace("_s", "_us_per_control_step"): v / steps * 1e6 for k, v in split.items()}
+    simulated = bare_steps * bare_runner.control_dt
     loop_rtf = steps * loop_runner.control_dt / loop_wall
-    bare_rtf = bare_steps * bare_runner.control_dt / bare_wall
-    floor_rtf = bare_steps * bare_runner.control_dt / floor_wall
-    return {"closed_loop_rtf": loop_rtf, "physics_rtf": bare_rtf, "ratio": loop_rtf / bare_rtf,
-            "api_floor_rtf": floor_rtf, "api_floor_ratio": floor_rtf / bare_rtf,
-            "api_floor_us_per_control_step": floor_wall / bare_steps * 1e6,
-            "status": loop_runner.status.value, "total_us_per_control_step": loop_wall / steps * 1e6,
-            "split_fraction": {k.replace("_s", ""): v / loop_wall for k, v in split.items()}, **per_step,
-            "bare_physics_us_per_control_step": bare_wall / bare_steps * 1e6,
-            "bare_physics_us_per_physics_step": bare_wall / (bare_steps * substeps) * 1e6}
+    bare_rtf = simulated / bare_wall
+    figures = {"closed_loop_rtf": loop_rtf, "physics_rtf": bare_rtf, "ratio": loop_rtf / bare_rtf,
+               "status": loop_runner.status.value, "compiled_loop_completed": compiled.k == compiled.total_steps,
+               "total_us_per_control_step": loop_wall / steps * 1e6,
+               "split_fraction": {k.replace("_s", ""): v / loop_wall for k, v in split.items()}, **per_step,
+               "bare_physics_us_per_control_step": bare_wall / bare_steps * 1e6,
+               "bare_physics_us_per_physics_step": bare_wall / (bare_steps * substeps) * 1e6,
+               "reference_block_us_per_control_step": references_s / BLOCK_STEPS * 1e6,
+               "disturbance_block_us_per_control_step": disturbances_s / BLOCK_STEPS * 1e6}
+    for name, wall in layer_wall.items():
+        figures[f"{name}_rtf"] = simulated / wall
+        figures[f"{name}_ratio"] = simulated / wall / bare_rtf
+        figures[f"{name}_us_per_control_step"] = wall / bare_steps * 1e6
+    return figures
 
 
 def run_benchmark(duration: float = 10.0, echo=print, repeats: int = 3) -> dict:
     """`repeats` passes of `measure` in this process. The machine may be shared, so a slower pass
     measures its load: the real-time factors are the fastest of the passes, the ratio is theirs, and
-    the split is that of the fastest closed-loop pass."""
+    the split is that of the fastest closed-loop pass; each reference layer likewise (its fastest pass
+    against the fastest bare physics)."""
     control_hz, physics_hz = RATES["rates.control_hz"], RATES["rates.physics_hz"]
     substeps = physics_hz // control_hz
+    measure(0.02)  # loads (or, the first time, compiles) every kernel, the compiled loop's too
     passes = [measure(duration) for _ in range(max(int(repeats), 1))]
     best = max(passes, key=lambda run: run["closed_loop_rtf"])
     bare = max(passes, key=lambda run: run["physics_rtf"])
@@ -118,6 +115,11 @@ def run_benchmark(duration: float = 10.0, echo=print, repeats: int = 3) -> dict:
                "bare_physics_us_per_physics_step": bare["bare_physics_us_per_physics_step"],
                "duration_s": duration, "repeats": len(passes),
                "passes": [{k: run[k] for k in ("closed_loop_rtf", "physics_rtf", "ratio")} for run in passes]}
+    for layer in LAYERS:  # each layer's fastest pass against the fastest bare physics, as the headline ratio
+        fastest = max(passes, key=lambda run: run[f"{layer}_rtf"])
+        figures[f"{layer}_rtf"] = fastest[f"{layer}_rtf"]
+        figures[f"{layer}_ratio"] = fastest[f"{layer}_rtf"] / bare["physics_rtf"]
+        figures[f"{layer}_us_per_control_step"] = fastest[f"{layer}_us_per_control_step"]
     best = figures
     total, bare_us = best["total_us_per_control_step"], best["bare_physics_us_per_control_step"]
     us = {name: best[f"{name}_us_per_control_step"] for name in SECTIONS}
@@ -130,9 +132,22 @@ def run_benchmark(duration: float = 10.0, echo=print, repeats: int = 3) -> dict:
         f"{run['closed_loop_rtf']:.2f} / {run['physics_rtf']:.2f} = {run['ratio']:.2f}" for run in passes) + ")")
     floor_us = best["api_floor_us_per_control_step"]
     echo(f"  API floor     {best['api_floor_rtf']:6.2f} x real time   ({floor_us:6.1f} us per control step): physics + "
-         f"only the PyBullet calls of read_state, no Python around them")
+         f"only the PyBullet calls of the read-out, no Python around them")
     echo(f"  ratio ceiling {best['api_floor_ratio']:6.2f}   (floor / bare physics: what a controller, read-out and log "
          f"costing nothing would reach; 0.5 leaves {2 * bare_us - floor_us:.1f} us per step for all of them)")
+    core_us = best["core_loop_us_per_control_step"]
+    echo(f"  core loop     {best['core_loop_rtf']:6.2f} x real time   ({core_us:6.1f} us per control step): "
+         f"read-out, reference row, controller, its command held; no disturbances, actuator, check or log")
+    echo(f"  core ratio    {best['core_loop_ratio']:6.2f}   (core loop / bare physics; 0.4 leaves "
+         f"{2.5 * bare_us - core_us:.1f} us per step for the rest, which takes {total - core_us:.1f} in the closed loop)")
+    echo(f"                (of the rest: sampling the references {best['reference_block_us_per_control_step']:.1f} us "
+         f"and the disturbances {best['disturbance_block_us_per_control_step']:.1f} us per step, in blocks of "
+         f"{BLOCK_STEPS})")
+    compiled_us = best["compiled_loop_us_per_control_step"]
+    echo(f"  compiled loop {best['compiled_loop_rtf']:6.2f} x real time   ({compiled_us:6.1f} us per control step): "
+         f"the closed loop's work, one compiled call per step between the PyBullet calls (same log)")
+    echo(f"  compiled ratio{best['compiled_loop_ratio']:6.2f}   (compiled loop / bare physics; the runner's glue "
+         f"between the stages' kernels costs {total - compiled_us:.1f} us per step)")
     echo("  time per control step (us):  " + ", ".join(f"{name} {us[name]:.1f}" for name in SECTIONS))
     echo("  closed loop per control step:")
     for name in SECTIONS:

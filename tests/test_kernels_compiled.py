@@ -35,6 +35,8 @@ LARGE_BYTES = 1 << 18  # calls whose arguments hold more (the log row's whole ta
 NOT_HERE = {
     "sandbox.runner_kernels.write_row": "its argument is the log's whole chunk (LARGE_BYTES); "
                                         "tests/test_compiled_reference.py flies the loop both ways",
+    "sandbox.bench_layers.compiled_step": "the bench's compiled loop; its arguments hold the log's whole chunk "
+                                          "(LARGE_BYTES); tests/test_bench_layers.py matches its log to the runner's",
     "sandbox.aero.wind._wind_kernel": "off the per-step path: WindField.sample, for plots and tests",
     "sandbox.envs.reward.clip_action": "the learning environments' step (tests/test_envs.py)",
     "sandbox.envs.reward.step_costs": "the learning environments' step (tests/test_envs.py)",

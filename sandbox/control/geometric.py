@@ -252,6 +252,15 @@ class GeometricController:
                      self.q_d_prev, self.wrench_offset, self.telemetry)
         return self.command
 
+    def kernel_arguments(self) -> tuple:
+        """The arrays `update` passes to `control_step` after (state, ref), in its order, for a caller
+        that runs the kernel inside its own compiled code (the bench's compiled loop). Read-only
+        use: the kernel updates the memory arrays in place; `reset` replaces them, so ask again
+        after a reset."""
+        return (self.dt, self.params, self.p3, self.centers, self.inv_two_b2, self.rho, self.p_pinv,
+                self.internal_gain, self.normals, self.quad, self.mem3, self.W, self.delta_xi, self.R_c_prev,
+                self.q_d_prev, self.wrench_offset, self.telemetry)
+
     # ------------------------------------------------------------------ live tuning
     def _declare_tunables(self) -> TunableSet:
         p = self.params
