@@ -1,18 +1,27 @@
 # The two commands a new user needs (README.md):
 #   make run    set up .venv and start the live web app (sandbox serve) on paper_group_b_cable
-#   make test   set up .venv (plus Chromium and playwright for the browser test) and run the test suite
+#   make test   set up .venv (plus the test and rl extras, and Chromium for the browser test) and run
+#               the test suite
 PYTHON ?= python3
 VENV   ?= .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed-stamp
+TEST_STAMP := $(VENV)/.test-extras-stamp
 
 .PHONY: run test bench clean browser-deps
 
+# The project and what a run needs. The extras are the tests' (pytest, Playwright, SciPy) and the
+# learning environments' (Gymnasium, PettingZoo): the web sandbox needs none of them, and with SciPy
+# installed numba imports it at start-up (its BLAS check), 0.3 s of every `sandbox run`.
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -e '.[test,rl]'
+	$(PY) -m pip install --quiet -e .
 	touch $(STAMP)
+
+$(TEST_STAMP): $(STAMP)
+	$(PY) -m pip install --quiet -e '.[test,rl]'
+	touch $(TEST_STAMP)
 
 run: $(STAMP)
 	$(PY) -m sandbox.warm
@@ -20,12 +29,12 @@ run: $(STAMP)
 
 # The browser test drives Debian's chromium through Playwright (installed by the test extra);
 # `playwright install` (a browser download) is never run: it fails on closed networks.
-browser-deps: $(STAMP)
+browser-deps: $(TEST_STAMP)
 	command -v chromium >/dev/null || (apt-get update && DEBIAN_FRONTEND=noninteractive apt-get install -y chromium)
 
 # The browser tests measure latency (slider -> plant <= 100 ms): they run alone after the rest, which
 # runs on every core; beside another worker the simulation thread was once starved to 109 ms.
-test: $(STAMP) browser-deps
+test: $(TEST_STAMP) browser-deps
 	$(PY) -m sandbox.warm
 	$(PY) -m pytest --ignore=tests/test_web_browser.py
 	$(PY) -m pytest -n 0 tests/test_web_browser.py

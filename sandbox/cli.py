@@ -31,7 +31,6 @@ def _progress_bar(total: int, label: str):
 
 def cmd_run(args) -> int:
     from sandbox.api import make_runner
-    from sandbox.report.plots import write_run_plots
     from sandbox.report.style import parse_formats
 
     formats = parse_formats(args.format)  # refused before the run, not after it
@@ -51,6 +50,8 @@ def cmd_run(args) -> int:
         runner.a.plant.close()
     result = runner.save(out)
     if args.plot or args.format:
+        from sandbox.report.plots import write_run_plots  # matplotlib: about 0.4 s to import, only when plotting
+
         write_run_plots(out, formats)
     m = result.metrics
     print(f"{result.status.value}: t_end {result.t_end:.3f} s, pos_rms {m.get('pos_rms_m', float('nan')):.4f} m, "
@@ -64,7 +65,6 @@ def cmd_run(args) -> int:
 def _replay_events(args, formats) -> int:
     """`sandbox run --replay-events SAVED_DIR`: the saved run again, headless, checked bit for bit."""
     from sandbox.replay import replay_events
-    from sandbox.report.plots import write_run_plots
     from sandbox.runner import ExitStatus
 
     given = [flag for flag, value in (("SCENARIO", args.scenario), ("--controller", args.controller),
@@ -94,6 +94,8 @@ def _replay_events(args, formats) -> int:
     status = ExitStatus.INTERACTIVE if runner.status is ExitStatus.RUNNING else None
     runner.save(out, status=status, extra_meta={"replay_of": str(saved.resolve())})
     if args.plot or args.format:
+        from sandbox.report.plots import write_run_plots  # matplotlib, only when plotting
+
         write_run_plots(out, formats)
     print(f"replayed {saved} ({s.name}, {s.controller.name}, seed {s.seed}): {replay.events} events, "
           f"{runner.status.value} at t = {runner.t:.3f} s -> {out}")

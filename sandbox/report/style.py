@@ -18,11 +18,12 @@ threads at once (the CLI, the tests, a web app).
 from __future__ import annotations
 
 from pathlib import Path
-
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
+from typing import TYPE_CHECKING
 
 from sandbox.errors import ConfigError
+
+if TYPE_CHECKING:  # matplotlib takes about 0.4 s to import: `figure` imports it, parse_formats need not
+    from matplotlib.figure import Figure
 
 DPI = 300
 FORMATS = ("png", "pdf", "svg")
@@ -60,6 +61,9 @@ def figure(width_in: float, rows: int, row_height_in: float, title: str, cols: i
            bottom_in: float = BOTTOM_IN) -> tuple[Figure, list[list]]:
     """A figure of rows x cols axes with fixed margins in inches and, when `legend`, a column of
     LEGEND_IN inches on the right for the legends. Returns (figure, axes[row][col])."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
     lines = title.count("\n") + 1
     top = TOP_IN + 0.17 * (lines - 1)
     height = bottom_in + top + rows * row_height_in + (rows - 1) * hspace_in
