@@ -30,7 +30,7 @@ from sandbox.metrics import MetricsAccumulator
 from sandbox.plant.inputs import plant_wrenches, scaled_disturbances
 from sandbox.plant.pybullet_plant import PyBulletPlant
 from sandbox.plant.quiet import quiet_native_stdout
-from sandbox.plant.readout import BODY_FIELDS, fill_state
+from sandbox.plant.readout import fill_state
 from sandbox.references import reference_rows
 from sandbox.runner import BLOCK_STEPS, Runner
 from sandbox.runner_kernels import divergence, write_row
@@ -118,7 +118,6 @@ class CompiledLoop:
         self.a, self.n, self.substeps, self.dt = a, runner.n, runner.substeps, runner.control_dt
         self.total_steps, self.k = runner.total_steps, 0
         plant, n = a.plant, runner.n
-        self.raw = np.zeros(BODY_FIELDS * (n + 1) + 3 * n)
         self.state = np.zeros_like(plant.truth)
         self.rho = np.ascontiguousarray(plant.spec.rho, dtype=float)
         self.length = np.ascontiguousarray(plant.spec.cable_length, dtype=float)
@@ -154,23 +153,11 @@ class CompiledLoop:
             times = (k + np.arange(BLOCK_STEPS)) * self.dt
             self.ref_rows = reference_rows(a.trajectory, times)
             self.dist_rows = np.ascontiguousarray(a.disturbances.sample_rows(times))
-        c = plant.client
-        pose, velocity, constraint = pb.getBasePositionAndOrientation, pb.getBaseVelocity, pb.getConstraintState
-        values: list = []
-        for body in plant.bodies:
-            position, orientation = pose(body, c)
-            linear, angular = velocity(body, c)
-            values += position
-            values += orientation
-            values += linear
-            values += angular
-        for joint in plant.payload_joints:
-            values += constraint(joint, c)
-        self.raw[:] = values
+        raw = plant.read_raw()
         ref, log = self.ref_rows[i], self.log
         parts = (self.state, ref, a.controller.telemetry, self.thrust, self.moment.reshape(-1), self.mass,
                  self.dist_row, plant.taut, plant.broken, self.tunables)
-        code, _, _ = compiled_step(self.raw, self.rho, self.length, plant.broken, self.state, ref,
+        code, _, _ = compiled_step(raw, self.rho, self.length, plant.broken, self.state, ref,
                                    *self.controller_arguments, self.dist_rows[i], a.disturbances.scales,
                                    self.dist_row, *self.actuator_arguments, self.quad_aero, self.payload_aero,
                                    self.wrench, self.thrust, self.moment, self.limits, log.table, log.slot(),

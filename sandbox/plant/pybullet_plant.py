@@ -191,6 +191,18 @@ class PyBulletPlant:
 
         Only the PyBullet calls and one list-to-array copy run in Python; the arithmetic is compiled
         (sandbox/plant/readout.py)."""
+        raw = self.read_raw()
+        out = self.truth if out is None else out
+        fill_state(raw, self._rho, self._length, self.broken, out)
+        if self._status.slack_model:
+            self._status.update_taut(out[18 + 25 * self.n:])
+        return out
+
+    def read_raw(self) -> np.ndarray:
+        """What PyBullet reports, as one flat array (the plant's own buffer, refilled each call): per
+        body, payload first, BODY_FIELDS numbers (position, quaternion x y z w, linear and angular
+        velocity, world frame), then each cable's payload-end constraint force (readout.fill_state
+        turns it into the state row)."""
         c = self.client
         base_pose, base_velocity, constraint_state = pb.getBasePositionAndOrientation, pb.getBaseVelocity, \
             pb.getConstraintState
@@ -205,13 +217,8 @@ class PyBulletPlant:
         broken = self.broken
         for i, joint in enumerate(self.payload_joints):
             values += constraint_state(joint, c) if broken[i] == 0.0 else ORIGIN  # a removed constraint has no state
-        raw = self._raw
-        raw[:] = values
-        out = self.truth if out is None else out
-        fill_state(raw, self._rho, self._length, self.broken, out)
-        if self._status.slack_model:
-            self._status.update_taut(out[18 + 25 * self.n:])
-        return out
+        self._raw[:] = values
+        return self._raw
 
     def read_state(self) -> StateView:
         """A copy of the true state with named views (x0, R, q, tension, ...), for scripts and tests."""
