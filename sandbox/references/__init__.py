@@ -10,7 +10,6 @@ REFERENCE_LAYOUT = Layout([("x0_ref", (3,)), ("v0_ref", (3,)), ("a0_ref", (3,)),
                            ("Omega0_ref", (3,)), ("Omega0_dot_ref", (3,)), ("j0_ref", (3,))])
 
 
-
 def reference_rows(trajectory: Trajectory, times: np.ndarray) -> np.ndarray:
     """(len(times), REFERENCE_LAYOUT.size): the reference row of each time, in the layout's order."""
     r = trajectory.sample(times)
