@@ -174,7 +174,11 @@ class CableStatus:
             body = self.bodies[i]
             s, s_dot, _, motor_force = state(body, 0, c)
             if holding[i]:
-                if motor_force > 0.0 or s + s_dot * dt < -RELEASE_BELOW_M:
+                # After a catch-up step the joint moves at the motor's own target velocity -s/dt: that
+                # is not the ends moving together, and releasing on it would let go of a taut cable
+                # every other step (held, released, held ...), so only another rate counts.
+                own_rate = abs(s_dot - target[i]) <= 1e-9 + 1e-6 * abs(target[i])
+                if motor_force > 0.0 or (s + s_dot * dt < -RELEASE_BELOW_M and not own_rate):
                     release_length(c, body)
                     holding[i] = False
                     continue
