@@ -156,7 +156,7 @@ def assemble(s: Scenario) -> Assembly:
         layout = state_layout(s.quadrotors.count)
         sensors = build_sensors(s.sensing, layout, s.rates.control_hz, s.seed, s.plant.gravity_mps2)
         estimator = build_estimator(s.estimation, s.sensing, layout, s.rates.control_hz, rho, plant.read().copy(),
-                                    s.plant.gravity_mps2)
+                                    s.plant.gravity_mps2, np.full(s.quadrotors.count, quad.mass), plant.rest_thrust)
     if s.delay.steps > 0:
         from sandbox.actuation.delay import CommandDelay
 

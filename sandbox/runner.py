@@ -188,6 +188,8 @@ class Runner:
             seen = a.estimator.estimate(truth, a.sensors.measure(self.k, truth))
         t1 = clock()
         command = a.controller.update(self.t, seen, ref)
+        if a.estimator is not None:
+            a.estimator.observe_command(command.thrust)
         t2 = clock()
         n = self.n
         scaled_disturbances(self._dist_rows[i], a.disturbances.scales, self.dist_row)

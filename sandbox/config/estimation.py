@@ -62,3 +62,6 @@ class EstimationConfig(Strict):
     initial_acceleration_std_mps2: Annotated[float, msgspec.Meta(gt=0, le=1000)] = 1.0
     initial_attitude_std_deg: Annotated[float, msgspec.Meta(gt=0, le=180)] = 2.0
     initial_angular_velocity_std_rad_s: Annotated[float, msgspec.Meta(gt=0, le=100)] = 0.1
+    # With an IMU: the time constant of the low-pass on each cable's tension estimate, s (0 = none;
+    # sandbox/estimation/tension.py).
+    tension_filter_s: Annotated[float, msgspec.Meta(ge=0, le=10)] = 0.02

@@ -26,9 +26,12 @@ class IdealEstimator:
     def estimate(self, truth: np.ndarray, measurements: Measurements) -> np.ndarray:
         return truth
 
+    def observe_command(self, thrust: np.ndarray) -> None:
+        """The commanded thrust (unused: the truth needs no input)."""
+
 
 def filter_params(est: EstimationConfig, sensing: SensingConfig, control_hz: int,
-                  gravity_mps2: float = 9.81) -> FilterParams:
+                  gravity_mps2: float = 9.81, quad_mass: tuple = (), rest_thrust: tuple = ()) -> FilterParams:
     t = est.translation
     cv = isinstance(t, ConstantVelocityModel)
     m, g, a = sensing.mocap, sensing.gyro, sensing.accelerometer
@@ -56,22 +59,27 @@ def filter_params(est: EstimationConfig, sensing: SensingConfig, control_hz: int
         accel_noise_density=a.noise_mps2**2 / g.rate_hz if imu else 0.0,
         accel_offset_psd=est.accelerometer_offset_psd_m2_s5 if imu else 0.0,
         initial_accel_offset_std_mps2=a.initial_bias_std_mps2 if imu else 0.0,
+        quad_mass=tuple(float(v) for v in quad_mass),
+        rest_thrust=tuple(float(v) for v in rest_thrust),
+        tension_tau_s=est.tension_filter_s,
     )
 
 
 def build_estimator(est: EstimationConfig, sensing: SensingConfig, layout: Layout, control_hz: int,
-                    rho: np.ndarray, initial_state: np.ndarray,
-                    gravity_mps2: float = 9.81) -> IdealEstimator | KinematicFilter | None:
+                    rho: np.ndarray, initial_state: np.ndarray, gravity_mps2: float = 9.81,
+                    quad_mass: tuple = (), rest_thrust: tuple = ()) -> IdealEstimator | KinematicFilter | None:
     """None when there are no sensors (sensing.model: ideal): the controller reads the truth.
 
     rho: (n, 3) attachment points in the payload frame (the controller's model); initial_state: the
     state row the run starts from (the rest equilibrium, known to the controller), where the filter
-    starts with the configured initial uncertainty."""
+    starts with the configured initial uncertainty; quad_mass and rest_thrust (n,) the quadrotors'
+    masses and the thrusts at rest, for the tension observer."""
     if sensing.model == "ideal":
         return None
     if est.model == "ideal":
         return IdealEstimator()
-    return KinematicFilter(layout, rho, initial_state, filter_params(est, sensing, control_hz, gravity_mps2))
+    return KinematicFilter(layout, rho, initial_state,
+                           filter_params(est, sensing, control_hz, gravity_mps2, quad_mass, rest_thrust))
 
 
 __all__ = ["FilterParams", "IdealEstimator", "KinematicFilter", "build_estimator", "filter_params"]

@@ -9,7 +9,8 @@ fused exactly, and the output is that estimate carried forward to step k:
 - quadrotor attitude: replayed through the h gyro readings since the capture time with the bias
   estimate (only when a sample has just changed the lagged estimate; otherwise one more step of the
   previous output); Omega_i = latest gyro reading - bias estimate;
-- cable directions and rates from those poses (cable.py); tension and stretch are not estimated: 0.
+- cable directions and rates from those poses (cable.py); stretch is not estimated (0); tension is
+  estimated with an IMU (tension.py, from the accelerometers and the commanded thrusts), else 0.
 This is exact for a linear filter (the same numbers as fusing each sample at its own time and
 predicting to now) at the cost of h extra gyro steps per quadrotor and sample.
 
@@ -33,6 +34,7 @@ from numba import njit
 
 from sandbox.estimation import attitude, so3, translation
 from sandbox.estimation.cable import cable_state
+from sandbox.estimation.tension import TensionObserver
 from sandbox.layout import Layout
 from sandbox.measurements import Measurements
 
@@ -70,6 +72,11 @@ class FilterParams:
     accel_noise_density: float = 0.0  # q_a, (m/s^2)^2 / Hz: reading variance times reading period
     accel_offset_psd: float = 0.0  # q_c, (m/s^3)^2 / Hz: how fast the acceleration offset may drift
     initial_accel_offset_std_mps2: float = 0.0
+    # The cable tension observer (tension.py), with an IMU only: quadrotor masses, the thrust they
+    # start with, and the low-pass time constant.
+    quad_mass: tuple = ()
+    rest_thrust: tuple = ()
+    tension_tau_s: float = 0.02
 
 
 def workspace_layout(n: int, d: int, lag: int) -> Layout:
@@ -144,6 +151,15 @@ class KinematicFilter:
         w["noise"][:] = [dt, p.position_noise_m**2, p.angle_noise_rad**2, qa, p.bias_walk_rad_s_sqrt_s**2,
                          p.payload_angular_psd, p.gravity_mps2]
         self.views = w
+        self.tension = None  # without the quadrotors' masses (a caller that gives none) tension reads 0
+        if p.imu and len(p.quad_mass) == n:
+            self.tension = TensionObserver(np.array(p.quad_mass), init["tension"], np.array(p.rest_thrust), dt,
+                                           p.tension_tau_s)
+
+    def observe_command(self, thrust: np.ndarray) -> None:
+        """The thrust the controller just commanded (the tension observer's input)."""
+        if self.tension is not None:
+            self.tension.observe_command(thrust)
 
     def estimate(self, truth: np.ndarray, m: Measurements) -> np.ndarray:
         mocap = m.mocap
@@ -154,6 +170,10 @@ class KinematicFilter:
         accel = m.accel.force if self.p.imu else _NO_ACCEL
         _step(m.k, mocap.fresh, mocap.position, mocap.rotation, mocap.valid, m.gyro.rate, accel, self.workspace,
               self.dims, out)
+        if self.tension is not None:
+            layout = self.layout
+            layout.view(out, "tension")[:] = self.tension.update(layout.view(out, "R"), layout.view(out, "q"),
+                                                                   accel[1:])
         return out
 
     @property

@@ -1,0 +1,56 @@
+"""Cable tensions from each quadrotor's accelerometer and its commanded thrust (sensing.model
+mocap_imu), for the adaptation gate (docs/sensing-and-estimation.md, "Cable tension").
+
+Quadrotor i is pulled along q_i (toward its attachment point) by its cable, so its accelerometer's
+specific force f_i (body frame) obeys
+
+    m_i R_i f_i = F_i R_i e3 + T_i q_i,      hence      T_i = (R_i^T q_i) . (m_i f_i - F_i e3),
+
+with F_i the thrust acting over the reading's period: the command of the step before (held by
+the actuators; a motor lag or a command delay makes it differ, which the error budget of the docs
+counts). q_i and R_i are the filter's estimates. The raw value carries the accelerometer's noise
+times m_i, so it is smoothed by a first-order low-pass of time constant `tau_s`.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from sandbox.jit import jit
+
+
+@jit
+def tension_from_specific_force(R, q, force, thrust, mass):
+    """(n,) raw tensions: T_i = (R_i^T q_i) . (m_i f_i - F_i e3) for (n, 3, 3) R, (n, 3) q, (n, 3) f."""
+    n = q.shape[0]
+    out = np.empty(n)
+    for i in range(n):
+        s = 0.0
+        for c in range(3):
+            b = R[i, 0, c] * q[i, 0] + R[i, 1, c] * q[i, 1] + R[i, 2, c] * q[i, 2]  # (R_i^T q_i)_c
+            s += b * (mass[i] * force[i, c] - (thrust[i] if c == 2 else 0.0))
+        out[i] = s
+    return out
+
+
+class TensionObserver:
+    """Holds the last commanded thrust and the smoothed tension estimate (n,)."""
+
+    def __init__(self, quad_mass: np.ndarray, initial_tension: np.ndarray, initial_thrust: np.ndarray,
+                 control_dt: float, tau_s: float):
+        self.mass = np.asarray(quad_mass, dtype=float)
+        self.tension = np.asarray(initial_tension, dtype=float).copy()
+        self.thrust = np.asarray(initial_thrust, dtype=float).copy()
+        self.alpha = 1.0 if tau_s <= 0.0 else 1.0 - math.exp(-control_dt / tau_s)
+
+    def observe_command(self, thrust: np.ndarray) -> None:
+        """The thrust just commanded: it acts over the next reading's period."""
+        self.thrust[:] = thrust
+
+    def update(self, R: np.ndarray, q: np.ndarray, force: np.ndarray) -> np.ndarray:
+        """One control step: R (n, 3, 3), q (n, 3) estimates, force (n, 3) the quadrotors' readings."""
+        raw = tension_from_specific_force(R, q, force, self.thrust, self.mass)
+        self.tension += self.alpha * (raw - self.tension)
+        return self.tension
