@@ -1,7 +1,7 @@
 """Figures of merit computed from a run log (never from live objects), so any saved log can be
 re-scored the same way.
 
-Every figure is a reduction (RMS, max, min or a count) of a per-step series, so it can be taken
+Every figure is a reduction (RMS, max, min, a count or a time) of a per-step series, so it can be taken
 over a log in pieces: `MetricsAccumulator.add` takes the rows of a log chunk by chunk and `result`
 gives the same figures as one pass over the whole log (to the last bits of the RMS sums, whose
 order differs). The runner feeds it every control step's row before the log decimates or selects
@@ -59,6 +59,8 @@ def _series(channels: dict[str, np.ndarray]) -> dict[str, tuple[str, np.ndarray]
             name, unit = split_stem(stem)
             out[f"{name}_rms_{unit}"] = ("rms", values)
             out[f"{name}_max_{unit}"] = ("max", values)
+    if "adaptation_gated" in channels:  # how long the gate held the estimate and weight laws still
+        out["adaptation_gated_s"] = ("time", channels["adaptation_gated"] > 0.5)
     if "m_bar" in channels:
         # The paper's Fig. 3 bound: m_bar <= 6 kg and J_bar <= diag(0.75, 0.75, 1) throughout.
         out["m_bar_max_kg"] = ("max", channels["m_bar"])
@@ -94,6 +96,8 @@ class MetricsAccumulator:
                 continue
             if how == "rms":
                 part[1] = (part[1] or 0.0) + float(np.sum(values**2))
+            elif how == "time":  # steps at which the flag is set; times the log's time step in `result`
+                part[1] = (part[1] or 0.0) + float(np.sum(values))
             else:
                 v = float(values.max() if how == "max" else values.min())
                 part[1] = v if part[1] is None else (max if how == "max" else min)(part[1], v)
@@ -121,8 +125,11 @@ class MetricsAccumulator:
         if not self.rows:
             return {}
         out, j_bar = {}, {}
+        dt = self._times[1] - self._times[0] if len(self._times) > 1 else 0.0
         for name, (how, value, count) in self._parts.items():
             figure = None if value is None else (float(np.sqrt(value / count)) if how == "rms" else value)
+            if how == "time" and figure is not None:
+                figure = float(figure * dt)
             if name.startswith("J_bar_max_kgm2["):
                 j_bar[name] = figure
             else:

@@ -53,6 +53,13 @@ def state_views(row, n):
             row[e:f].reshape(n, 3))
 
 
+@jit
+def tension_view(row, n):
+    """The cable tensions (n,) of a state row (state_layout's `tension`)."""
+    start = 18 + 24 * n
+    return row[start:start + n]
+
+
 class StateView:
     """Named numpy views of a state row (by `state_layout` name), for Python-side readers."""
 

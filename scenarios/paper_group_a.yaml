@@ -19,12 +19,13 @@ controller:
   reference: {payload_mass_kg: 1.0, payload_inertia_kgm2: [0.125, 0.125, 0.1666667]}
   payload: {kp: [20, 20, 1000], kd: [10, 10, 200], kR: 20, kOmega: 10, Q: [[0.05, 0.05], [0.05, 0.05], [1, 1]]}
   integral: {h_x0: 1.0, h_R0: 0.1, h_xi: 0.1, c_q: 0.01}
-  # layout: grid and dead_zone: false keep the paper's reading; the controller's defaults differ
-  # (docs/reproduction.md, 'Deviations from the paper').
-  networks: {layout: grid, neurons: 5, gamma_x: [5000, 5000, 1000], gamma_R: [1500, 1500, 100]}
+  # layout: grid, dead_zone: false, no leakage, per-axis estimates and no gate keep the paper's
+  # reading; the controller's defaults differ (docs/reproduction.md, 'Deviations from the paper').
+  networks: {layout: grid, neurons: 5, gamma_x: [5000, 5000, 1000], gamma_R: [1500, 1500, 100], sigma_x: [0, 0, 0], sigma_R: [0, 0, 0]}
   # bound: hard reads Eqs. 9-10 as Fig. 3's caption describes them ("bounded to the preset maximum
   # values"); as printed the bound is soft, and the inertia estimate then runs away in group C.
-  adaptation: {eta_m: 0.01, eta_J: 0.01, s_m: 0.01, s_J: 0.01, m_max: 6.0, J_max: [0.75, 0.75, 1.0], bound: hard, dead_zone: false}
+  adaptation: {eta_m: 0.01, eta_J: 0.01, s_m: 0.01, s_J: 0.01, m_max: 6.0, J_max: [0.75, 0.75, 1.0], bound: hard, dead_zone: false,
+               mass_estimate: per_axis, gate: false, hedging: false, sigma_m: 0, sigma_J: 0}
 trajectory:
   type: circle
   center_m: [0, 0, 1.5]

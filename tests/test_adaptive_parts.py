@@ -23,9 +23,11 @@ ZERO = np.zeros(3)
 
 def paper(**sections) -> ControllerConfig:
     """The adaptive-neuro control with the paper's numbers (the defaults deviate: docs/reproduction.md):
-    grid centres, eta 0.01, no dead zone, the bound as printed; `sections` merged on top."""
-    base = {"networks": {"layout": "grid"},
-            "adaptation": {"eta_m": 0.01, "eta_J": 0.01, "dead_zone": False, "bound": "soft"}}
+    grid centres, eta 0.01, no dead zone, the bound as printed, no leakage, per-axis estimates, no
+    gate; `sections` merged on top."""
+    base = {"networks": {"layout": "grid", "sigma_x": [0.0] * 3, "sigma_R": [0.0] * 3},
+            "adaptation": {"eta_m": 0.01, "eta_J": 0.01, "dead_zone": False, "bound": "soft", "sigma_J": 0.0,
+                           "mass_estimate": "per_axis", "gate": False}}
     for key, value in sections.items():
         base[key] = {**base.get(key, {}), **value}
     return msgspec.convert({"name": "adaptive_neuro", **base}, ControllerConfig)
@@ -37,10 +39,15 @@ def make(cfg: ControllerConfig):
     return controller_class(cfg.name)(cfg, model, 0.002)
 
 
-def first_level_step(c, e_x=(0.0, 0.0, 0.0), e_v=(0.0, 0.0, 0.0), Omega0=(0.0, 0.0, 0.0), q=None, dt=0.002):
+TAUT = np.full(3, 10.0)  # N: every cable well above the adaptation gate's threshold
+
+
+def first_level_step(c, e_x=(0.0, 0.0, 0.0), e_v=(0.0, 0.0, 0.0), Omega0=(0.0, 0.0, 0.0), q=None, dt=0.002,
+                     tension=TAUT):
     """One call of the first-level kernel with the payload at e_x, e_v (reference at rest at 0, level)."""
     q = np.array(q if q is not None else [(0.0, 0.0, -1.0)] * 3, dtype=float)
-    return fl.first_level(np.array(e_x, float), np.array(e_v, float), EYE, np.array(Omega0, float), q, ZERO, ZERO,
+    return fl.first_level(np.array(e_x, float), np.array(e_v, float), EYE, np.array(Omega0, float), q,
+                          np.asarray(tension, float), ZERO, ZERO,
                           ZERO, EYE, ZERO, ZERO, c.params[FL_AT:CB_AT], c.p3, c.centers, c.inv_two_b2, c.rho, c.mem3,
                           c.W, c.delta_xi, dt)
 
@@ -227,8 +234,9 @@ def test_default_vertical_mass_rate_follows_the_stiffness_rule():
 @pytest.mark.parametrize("scale, learns", [(0.9, False), (1.1, True)])
 def test_dead_zone_stops_the_laws_only_inside_its_lyapunov_level(scale, learns):
     """adaptation.dead_zone: the laws stop while E^T P E <= the level a 1 m/s^2 unmodelled
-    acceleration leaves through the PD law; just outside they act as printed."""
-    c = make(ControllerConfig(name="adaptive_neuro"))
+    acceleration leaves through the PD law; just outside they act as printed. Per-axis estimates, so
+    that the x estimate shows that no x error drove it."""
+    c = make(msgspec.convert({"name": "adaptive_neuro", "adaptation": {"mass_estimate": "per_axis"}}, ControllerConfig))
     e_z = scale * math.sqrt(c.p3[fl.DZ_X, 2] / c.p3[fl.P11, 2])  # the level reached by e_z alone
     m0, W0 = c.mem3[fl.M_BAR].copy(), c.W.copy()
     first_level_step(c, e_x=(0.0, 0.0, e_z))

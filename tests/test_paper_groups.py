@@ -120,15 +120,11 @@ def test_ablation_what_the_networks_buy_in_a_and_c(cable_plant, without_networks
         assert full["att_rms_deg"] <= 0.9 * no_nets["att_rms_deg"]
 
 
-def test_ablation_in_b_the_networks_cost_the_seeds_the_estimate_laws_fly():
-    """Group B over seeds 1-6: the estimate laws alone complete every seed within 2 % of one error;
-    with the networks on as well, the run diverges on most of them (docs/reproduction.md)."""
-    laws, both = [], []
+def test_group_b_on_seeds_1_to_6_the_adaptive_control_completes_under_0_3_of_the_baseline():
+    """Group B over seeds 1-6 on the default settings (one shared mass estimate, the adaptation gate):
+    both controllers complete every seed, and the adaptive-neuro control's position RMS is at most
+    0.3 of the baseline's on each (docs/reproduction.md)."""
     for seed in B_SEEDS:
-        laws.append(simulate(SCENARIOS / "paper_group_b_cable.yaml", controller="adaptive_neuro", seed=seed,
-                             overrides=NO_NETWORKS)[0])
-        both.append(simulate(SCENARIOS / "paper_group_b_cable.yaml", controller="adaptive_neuro", seed=seed)[0])
-    assert all(r.status.value == "completed" for r in laws), [(r.status.value, r.reason) for r in laws]
-    errors = [r.metrics["pos_rms_m"] for r in laws]
-    assert max(errors) <= 1.02 * min(errors) and max(errors) < 0.4  # the baseline's is 0.88-0.89 m
-    assert sum(r.status.value == "diverged" for r in both) >= 4, [r.status.value for r in both]
+        runs = {c: (simulate(SCENARIOS / "paper_group_b_cable.yaml", controller=c, seed=seed)[0], None)
+                for c in ("baseline", "adaptive_neuro")}
+        assert ratio(runs, "pos_rms_m") <= 0.3, seed

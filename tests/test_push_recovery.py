@@ -50,6 +50,17 @@ def test_a_gust_that_lifts_the_payload_slackens_the_cables_and_both_recover_with
     ch = runner.log.channels()
     error = np.linalg.norm(ch["x0"] - ch["x0_ref"], axis=1)
     assert error[ch["t"] >= 2.3 + 5.0].max() < 0.05
+    # the gate kept the mass estimate near the truth through the slack (1 kg, the model too)
+    assert ch["m_bar"].max() < 1.5  # against above 3 kg without the gate (the next test)
+
+
+def test_without_the_gate_the_shared_mass_estimate_runs_away_in_the_gust():
+    """With the cables slack the PD's damping outweighs g, U_z turns negative and Eq. 9's drive
+    flips sign: the estimate climbs toward its bound and the run is lost (docs/reproduction.md)."""
+    result, runner = simulate("scenarios/hover.yaml", controller="adaptive_neuro", duration=10.0,
+                              overrides={**GUST, "controller.adaptation.gate": False})
+    assert result.status.value == "diverged", result.status
+    assert runner.log.channels()["m_bar"].max() > 3.0
 
 
 def test_without_the_saturated_correction_the_gust_turns_a_quadrotor_over():

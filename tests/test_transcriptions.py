@@ -71,7 +71,8 @@ def test_eqs_4_to_8_and_13_14_payload_wrench(case):
     d_x0, d_R0, d_xi = c.mem3[fl.DELTA_X0].copy(), c.mem3[fl.DELTA_R0].copy(), c.delta_xi.copy()
     W = c.W.copy()
 
-    F_d, M_d, *_ = fl.first_level(x0, v0, R0, Omega0, q, x_d, v_d, a_d, R_d, Omega_d, Omega_dot_d, p, p3,
+    F_d, M_d, *_ = fl.first_level(x0, v0, R0, Omega0, q, np.full(len(q), 10.0), x_d, v_d, a_d, R_d, Omega_d,
+                                  Omega_dot_d, p, p3,
                                   c.centers, c.inv_two_b2, c.rho, c.mem3, c.W, c.delta_xi, 0.002)
 
     # Notation 1

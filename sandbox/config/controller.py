@@ -131,8 +131,11 @@ class NetworkConfig(Strict):
     rotational_widths: list[PositiveFloat] | None = None
     # Deviation (not in the paper): sigma-modification leakage on the weight laws, per axis,
     # W_bar_dot = gamma (s hbar - sigma W_bar) (Eqs. 11-12 plus -gamma sigma W_bar). 0 = the paper.
-    sigma_x: tuple[NonNegativeFloat, NonNegativeFloat, NonNegativeFloat] = (0.0, 0.0, 0.0)
-    sigma_R: tuple[NonNegativeFloat, NonNegativeFloat, NonNegativeFloat] = (0.0, 0.0, 0.0)
+    # The default 1e-4 (a time constant 1 / (gamma sigma) of 2-10 s at the default gammas) bounds the
+    # weights' drift: without it the rotational weights grew without end and group C diverged at
+    # 276 s (docs/reproduction.md, long runs).
+    sigma_x: tuple[NonNegativeFloat, NonNegativeFloat, NonNegativeFloat] = (1e-4, 1e-4, 1e-4)
+    sigma_R: tuple[NonNegativeFloat, NonNegativeFloat, NonNegativeFloat] = (1e-4, 1e-4, 1e-4)
 
     def __post_init__(self):
         for name, values in (("centers", self.centers), ("widths", self.widths),
@@ -155,7 +158,7 @@ class AdaptationConfig(Strict):
     vertical_stiffness_fraction: Annotated[float, msgspec.Meta(gt=0, le=10)] = 0.5
     # `per_axis`: the paper's m0_bar^[j], one estimate per axis. `shared` (a deviation): one payload
     # mass, the vertical law's estimate, used on all three axes (the horizontal laws are dropped).
-    mass_estimate: Literal["per_axis", "shared"] = "per_axis"
+    mass_estimate: Literal["per_axis", "shared"] = "shared"
     eta_J: PositiveFloat = 1.0
     # Deviation (not in the paper): no adaptation while the errors are within what an unmodelled
     # acceleration of this size leaves through the PD law (geometric.py, first_level.outside_dead_zone).
@@ -165,6 +168,21 @@ class AdaptationConfig(Strict):
     # Deviation (not in the paper): no adaptation on a step after the allocation's bounds or the
     # attitude level's limits were active, when the commanded wrench was not delivered (first_level).
     freeze_when_saturated: bool = False
+    # Deviation (not in the paper): the gate. No estimate or weight law moves while a cable pulls less
+    # than gate_tension_fraction of its static share m0' g / n, or the allocation's bounds are active,
+    # nor for gate_hold_s after (first_level.gate_closed).
+    gate: bool = True
+    gate_tension_fraction: Annotated[float, msgspec.Meta(ge=0, le=1)] = 0.3
+    gate_hold_s: Annotated[float, msgspec.Meta(ge=0, le=60)] = 0.5
+    # While the gate is closed the networks also keep their last output, instead of evaluating their
+    # frozen weights at errors the model no longer explains. Off by default: it bought nothing and cost
+    # group B at 4 kg its run (docs/reproduction.md, the ablation of the gate and the hedge).
+    gate_holds_output: bool = False
+    # Deviation (not in the paper) when on: pseudo-control hedging. The networks and estimate laws
+    # learn from the error the achievable wrench leaves, not the part the allocation could not
+    # deliver (first_level.hedged_errors). Off by default: on every case measured it changed nothing
+    # or cost group B at 4 kg its run (docs/reproduction.md).
+    hedging: bool = False
     s_m: NonNegativeFloat = 0.01
     s_J: NonNegativeFloat = 0.01
     m_max: PositiveFloat = 6.0
@@ -179,9 +197,10 @@ class AdaptationConfig(Strict):
 
     # Deviation (not in the paper): sigma-modification leakage of the estimates toward the reference
     # model, m_bar_dot = (Eq. 9) - sigma_m (m_bar - m0'), J_bar_dot = (Eq. 10) - sigma_J (J_bar - J0')
-    # (1/s). 0 = the paper.
+    # (1/s). 0 = the paper. The default sigma_J 0.05 (20 s) keeps the inertia estimates off their
+    # bounds in long runs (docs/reproduction.md, long runs).
     sigma_m: NonNegativeFloat = 0.0
-    sigma_J: NonNegativeFloat = 0.0
+    sigma_J: NonNegativeFloat = 0.05
 
 
 class ControllerConfig(Strict):

@@ -32,14 +32,21 @@ from sandbox.control.rbf import hidden_layer, network_output
 # ---- scalar parameters p[...]
 (KR0, KOMEGA0, M_REF, G, H_X0, H_R0, H_XI, ETA_J, S_M, S_J, M_MAX, M_MIN, SIGMA_M, SIGMA_J,
  ADAPT_ON, NETS_X_ON, NETS_R_ON, INTEGRAL_ON, HARD_BOUND, GYROSCOPIC, DEAD_ZONE_ON, SHARED_MASS,
- FREEZE_SATURATED) = range(23)
-N_SCALARS = 23
+ FREEZE_SATURATED, GATE_ON, GATE_TENSION, GATE_HOLD, HEDGE_ON, GATE_HOLDS_OUTPUT) = range(28)
+N_SCALARS = 28
 # ---- per-axis parameters p3[row, j]
 (KP, KD, J_REF, PB_E, PB_V, GAMMA_X, GAMMA_R, SIGMA_X, SIGMA_R, J_MAX, J_MIN, ETA_M, P11, DZ_X, DZ_R) = range(15)
 N_VECTORS = 15
 # ---- per-axis memory mem3[row, j]
-(M_BAR, J_BAR, DELTA_X0, DELTA_R0, PHI_X, PHI_R, LOWER_SATURATED) = range(7)
-N_MEMORY = 7  # LOWER_SATURATED[0]: 1 when the last step's allocation or attitude level hit a limit
+(M_BAR, J_BAR, DELTA_X0, DELTA_R0, PHI_X, PHI_R, LOWER_SATURATED, GATE, HEDGE_X, HEDGE_V, HEDGE_R, HEDGE_W,
+ DEFICIT_F, DEFICIT_M) = range(14)
+N_MEMORY = 14
+# LOWER_SATURATED[0]: 1 when the last step's allocation or attitude level hit a limit.
+# GATE: [hold steps left, 1 when this step's laws were gated, 1 when the last step's allocation
+# bounds were active]. HEDGE_*: the hedge's error states (position, velocity, attitude, rate), the
+# part of the tracking error that the undelivered wrench explains. DEFICIT_F (world, N) and
+# DEFICIT_M (payload body, N m): the last step's commanded wrench minus the allocated one.
+(GATE_LEFT, GATE_GATED, GATE_BOUND) = range(3)
 # ---- network index in the weight array W[net, j, k] and in the centre/width arrays
 NET_X, NET_R = 0, 1
 
@@ -68,14 +75,21 @@ def adaptive_rate(estimate, signal, U, eta, s, maximum):
 
 
 @jit
-def first_level(x0, v0, R0, Omega0, q, x_d, v_d, a_d, R_d, Omega_d, Omega_dot_d, p, p3, centers, inv_two_b2,
-                rho, mem3, W, delta_xi, dt):
+def first_level(x0, v0, R0, Omega0, q, tension, x_d, v_d, a_d, R_d, Omega_d, Omega_dot_d, p, p3, centers,
+                inv_two_b2, rho, mem3, W, delta_xi, dt):
     """The payload wrench {F_d (world), M_d (payload body)} of Eqs. 7-8 and 13-14, then one Euler step
     of Eqs. 9-12 and 15-16. Returns (F_d, M_d, e_x, e_v, e_R, e_Omega, Omega_dot_ref); the estimates
-    m0_bar, J0_bar, the network outputs, the integral terms and the weights are updated in place."""
+    m0_bar, J0_bar, the network outputs, the integral terms and the weights are updated in place.
+
+    The networks and the estimate laws see the learning errors (hedged_errors): the tracking errors
+    less the part the undelivered wrench explains; the PD terms and Eqs. 15-16 see the tracking
+    errors themselves. The laws stop while the gate is closed (gate_closed)."""
     n = q.shape[0]
     e_x, e_v, e_R, e_Om, Om_ref, Om_dot_ref = tracking_errors(x0, v0, R0, Omega0, x_d, v_d, R_d, Omega_d,
                                                               Omega_dot_d)
+    l_x, l_v, l_R, l_Om = hedged_errors(e_x, e_v, e_R, e_Om, p, p3, mem3, dt)
+    gated = gate_closed(tension, p, mem3)
+    hold_output = gated and p[GATE_HOLDS_OUTPUT] != 0.0  # the networks keep the output they had
     coupling = cross(Omega0, Om_ref)  # [Omega0]x R0^T R0d Omega0d, in Eq. 8
     nets_x, nets_R = p[NETS_X_ON] != 0.0, p[NETS_R_ON] != 0.0
     l = centers.shape[1]
@@ -84,13 +98,15 @@ def first_level(x0, v0, R0, Omega0, q, x_d, v_d, a_d, R_d, Omega_d, Omega_dot_d,
     s_x = np.empty(3)
     U_x = np.empty(3)
     U_R = np.empty(3)
+    s_l = np.empty(3)
     for j in range(3):
         s_x[j] = p3[PB_E, j] * e_x[j] + p3[PB_V, j] * e_v[j]  # E_xj^T P_j B, with B = (0, 1)^T
-        if nets_x:  # input x_xj = E_xj = (e_x0^[j], e_x0_dot^[j])
-            h_x[j] = hidden_layer(e_x[j], e_v[j], centers[NET_X], inv_two_b2[NET_X])
+        s_l[j] = p3[PB_E, j] * l_x[j] + p3[PB_V, j] * l_v[j]  # the same of the learning errors
+        if nets_x and not hold_output:  # input x_xj = E_xj = (e_x0^[j], e_x0_dot^[j])
+            h_x[j] = hidden_layer(l_x[j], l_v[j], centers[NET_X], inv_two_b2[NET_X])
             mem3[PHI_X, j] = network_output(W[NET_X, j], h_x[j])  # Eq. 6
-        if nets_R:  # input x_Rj = (e_R0^[j], e_Omega0^[j])
-            h_R[j] = hidden_layer(e_R[j], e_Om[j], centers[NET_R], inv_two_b2[NET_R])
+        if nets_R and not hold_output:  # input x_Rj = (e_R0^[j], e_Omega0^[j])
+            h_R[j] = hidden_layer(l_R[j], l_Om[j], centers[NET_R], inv_two_b2[NET_R])
             mem3[PHI_R, j] = network_output(W[NET_R, j], h_R[j])  # Eq. 6
         gravity = p[G] if j == 2 else 0.0  # g delta_j3
         U_x[j] = mem3[M_BAR, j] * (-p3[KP, j] * e_x[j] - p3[KD, j] * e_v[j] + a_d[j] + gravity
@@ -109,9 +125,61 @@ def first_level(x0, v0, R0, Omega0, q, x_d, v_d, a_d, R_d, Omega_d, Omega_dot_d,
 
     if p[INTEGRAL_ON] != 0.0:
         integrate_compensations(s_x, e_Om, R0, q, rho, p, p3, mem3, delta_xi, dt)
-    active_x, active_R = outside_dead_zone(e_x, e_v, e_R, e_Om, p, p3, mem3)
-    adapt(s_x, e_Om, U_x, U_R, h_x, h_R, p, p3, mem3, W, dt, active_x, active_R)
+    active_x, active_R = outside_dead_zone(l_x, l_v, l_R, l_Om, p, p3, mem3)
+    if gated:
+        active_x[:] = False
+        active_R[:] = False
+    adapt(s_l, l_Om, U_x, U_R, h_x, h_R, p, p3, mem3, W, dt, active_x, active_R)
     return F_d, M_d, e_x, e_v, e_R, e_Om, Om_dot_ref
+
+
+@jit
+def hedged_errors(e_x, e_v, e_R, e_Om, p, p3, mem3, dt):
+    """The learning errors (e - e_h): pseudo-control hedging (Johnson & Calise) in error form
+    (docs/equations.md, "Hedging"). When the allocation cannot deliver the commanded wrench, the
+    payload accelerates less than Eqs. 7-8 ask by nu = (Delta F / m_bar, Delta M / J_bar) per axis.
+    The hedge states follow the error dynamics the PD law gives that shortfall,
+
+        e_h'' = -kp e_h - kd e_h' - nu_x,      e_hR'' = -kR0 e_hR - kOmega0 e_hR' - nu_R,
+
+    so e - e_h is the error the achievable command leaves, which the networks and estimate laws
+    learn from. One semi-implicit Euler step with the last step's shortfall; the states decay to 0
+    once the wrench is delivered again. Off (adaptation.hedging: false): e_h = 0."""
+    if p[HEDGE_ON] == 0.0:
+        return e_x, e_v, e_R, e_Om
+    for j in range(3):
+        nu_x = mem3[DEFICIT_F, j] / mem3[M_BAR, j]
+        nu_R = mem3[DEFICIT_M, j] / mem3[J_BAR, j]
+        mem3[HEDGE_V, j] += dt * (-p3[KP, j] * mem3[HEDGE_X, j] - p3[KD, j] * mem3[HEDGE_V, j] - nu_x)
+        mem3[HEDGE_X, j] += dt * mem3[HEDGE_V, j]
+        mem3[HEDGE_W, j] += dt * (-p[KR0] * mem3[HEDGE_R, j] - p[KOMEGA0] * mem3[HEDGE_W, j] - nu_R)
+        mem3[HEDGE_R, j] += dt * mem3[HEDGE_W, j]
+    return e_x - mem3[HEDGE_X], e_v - mem3[HEDGE_V], e_R - mem3[HEDGE_R], e_Om - mem3[HEDGE_W]
+
+
+@jit
+def gate_closed(tension, p, mem3):
+    """Whether the estimate and weight laws stop this step (adaptation.gate): while the model they
+    assume does not hold, and for adaptation.gate_hold_s after. The model fails when a cable pulls
+    less than adaptation.gate_tension_fraction of its static share m0' g / n (slack, snatch: the
+    payload is not carried as modelled) or when the last step's allocation bounds were active (the
+    commanded wrench was not delivered). The hold, p[GATE_HOLD], is counted in control steps. Records
+    the step's flag in mem3[GATE, GATE_GATED]."""
+    g = mem3[GATE]
+    if p[GATE_ON] == 0.0:
+        g[GATE_GATED] = 0.0
+        return False
+    violated = g[GATE_BOUND] != 0.0
+    for i in range(tension.shape[0]):
+        if tension[i] < p[GATE_TENSION]:
+            violated = True
+    if violated:
+        g[GATE_LEFT] = p[GATE_HOLD]
+    elif g[GATE_LEFT] > 0.0:
+        g[GATE_LEFT] -= 1.0
+        violated = True
+    g[GATE_GATED] = 1.0 if violated else 0.0
+    return violated
 
 
 @jit

@@ -26,11 +26,12 @@ from sandbox.control import attitude as at
 from sandbox.control import cable as cb
 from sandbox.control import first_level as fl
 from sandbox.jit import jit
+from sandbox.control.linalg import cross, mat_t_vec
 from sandbox.control.lyapunov import solve_lyapunov, translational_lambda
 from sandbox.control.rbf import default_centers, default_widths, ring_centers, ring_for_gain
 from sandbox.control.tunables import Tunable, TunableSet
 from sandbox.layout import Layout
-from sandbox.state import Command, state_views
+from sandbox.state import Command, state_views, tension_view
 
 
 @dataclass(frozen=True)
@@ -62,6 +63,8 @@ def telemetry_layout(n: int) -> Layout:
         ("allocation_bounded", ()),  # 1 when a tension or cone bound was active (bounded allocation)
         ("command_saturated", (n,)),  # 1 when the controller scaled that quadrotor's command into its limits
         ("q_d", (n, 3)),  # commanded cable directions (after the cable level's rate limit), world
+        ("adaptation_gated", ()),  # 1 when the gate stopped the estimate and weight laws this step
+        ("hedge_e_x0", (3,)), ("hedge_e_R0", (3,)),  # the hedge's position and attitude error states
     ])
 
 
@@ -80,16 +83,18 @@ def control_step(state, ref, dt, params, p3, centers, inv_two_b2, rho, p_pinv, i
     (a learning agent), zero otherwise."""
     n = rho.shape[0]
     x0, v0, R0, Omega0, x, v, R, Omega, q, omega = state_views(state, n)
+    tension = tension_view(state, n)
     x_d, v_d, a_d = ref[0:3], ref[3:6], ref[6:9]
     R_d, Omega_d, Omega_dot_d = ref[9:18].reshape(3, 3), ref[18:21], ref[21:24]
     p, cp, ap, bounds = (params[FL_AT:CB_AT], params[CB_AT:AT_AT], params[AT_AT:AL_AT], params[AL_AT:N_PARAMS])
 
     F_d, M_d, e_x, e_v, e_R, e_Om, Om_dot_ref = fl.first_level(
-        x0, v0, R0, Omega0, q, x_d, v_d, a_d, R_d, Omega_d, Omega_dot_d, p, p3, centers, inv_two_b2, rho, mem3, W,
-        delta_xi, dt)  # Eqs. 7-16
+        x0, v0, R0, Omega0, q, tension, x_d, v_d, a_d, R_d, Omega_d, Omega_dot_d, p, p3, centers, inv_two_b2, rho,
+        mem3, W, delta_xi, dt)  # Eqs. 7-16
     F_d = F_d + wrench_offset[:3]
     M_d = M_d + wrench_offset[3:]
     mu_d, bound_active = al.allocate(R0, F_d, M_d, rho, p_pinv, internal_gain, bounds, normals)  # Eq. 3
+    wrench_deficit(R0, F_d, M_d, mu_d, rho, bound_active, mem3)  # read by the next step's hedge and gate
     a = cb.attachment_acceleration(R0, Omega0, a_d, Om_dot_ref, rho, cp[cb.G_CABLE])  # Eq. 2
     u, e_q, q_d = cb.thrust_vectors(mu_d, q, omega, a, quad[:, at.MASS], quad[:, at.ML], cp, q_d_prev)  # Lee 2018
     thrust, moment, e_Ri, saturated = at.attitude_control(u, R, Omega, quad, ap, R_c_prev)  # Lee 2010 / B&D 2018
@@ -117,6 +122,28 @@ def control_step(state, ref, dt, params, p3, centers, inv_two_b2, rho, p_pinv, i
     out[k] = bound_active
     out[k + 1:k + 1 + n] = saturated
     out[k + 1 + n:k + 1 + 4 * n] = q_d.ravel()
+    k += 1 + 4 * n
+    out[k] = mem3[fl.GATE, fl.GATE_GATED]
+    out[k + 1:k + 4] = mem3[fl.HEDGE_X]
+    out[k + 4:k + 7] = mem3[fl.HEDGE_R]
+
+
+@jit
+def wrench_deficit(R0, F_d, M_d, mu_d, rho, bound_active, mem3):
+    """The commanded wrench less the one the allocated cable forces give (zero when no bound was
+    active: the nominal allocation reproduces {F_d, M_d} exactly), and the bound flag, into mem3."""
+    mem3[fl.GATE, fl.GATE_BOUND] = bound_active
+    if bound_active == 0.0:
+        mem3[fl.DEFICIT_F] = 0.0
+        mem3[fl.DEFICIT_M] = 0.0
+        return
+    F = np.zeros(3)
+    M = np.zeros(3)
+    for i in range(rho.shape[0]):
+        F = F + mu_d[i]
+        M = M + cross(rho[i], mat_t_vec(R0, mu_d[i]))
+    mem3[fl.DEFICIT_F] = F_d - F
+    mem3[fl.DEFICIT_M] = M_d - M
 
 
 class GeometricController:
@@ -150,6 +177,11 @@ class GeometricController:
         p[fl.DEAD_ZONE_ON] = float(ad.dead_zone)
         p[fl.SHARED_MASS] = float(ad.mass_estimate == "shared")
         p[fl.FREEZE_SATURATED] = float(ad.freeze_when_saturated)
+        p[fl.GATE_ON] = float(ad.gate)
+        p[fl.GATE_TENSION] = ad.gate_tension_fraction * cfg.reference.payload_mass_kg * model.gravity / n
+        p[fl.GATE_HOLD] = round(ad.gate_hold_s / self.dt)
+        p[fl.HEDGE_ON] = float(ad.hedging)
+        p[fl.GATE_HOLDS_OUTPUT] = float(ad.gate_holds_output)
         p[fl.M_MAX], p[fl.M_MIN], p[fl.SIGMA_M], p[fl.SIGMA_J] = ad.m_max, ad.m_min, ad.sigma_m, ad.sigma_J
         adaptive = self.adaptive
         p[fl.ADAPT_ON] = float(adaptive and ad.enabled)
