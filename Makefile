@@ -1,5 +1,5 @@
 # The two commands a new user needs (README.md):
-#   make run    set up .venv and start the live web app (sandbox serve) on paper_group_b_cable
+#   make run    set up .venv and start the live web app (sandbox serve) on group_b_open_ended
 #   make test   set up .venv (plus the test and rl extras, and Chromium for the browser test) and run
 #               the test suite
 PYTHON ?= python3
@@ -25,7 +25,7 @@ $(TEST_STAMP): $(STAMP)
 
 run: $(STAMP)
 	$(PY) -m sandbox.warm
-	$(VENV)/bin/sandbox serve scenarios/paper_group_b_cable.yaml
+	$(VENV)/bin/sandbox serve scenarios/group_b_open_ended.yaml
 
 # The browser test drives Debian's chromium through Playwright (installed by the test extra);
 # `playwright install` (a browser download) is never run: it fails on closed networks.

@@ -14,7 +14,7 @@ from sandbox.control.registry import BUILTIN, controller_names, is_known
 from sandbox.errors import ConfigError
 
 EXIT_OK, EXIT_DIVERGED, EXIT_BAD_INPUT = 0, 1, 2
-DEFAULT_WEB_SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "paper_group_b_cable.yaml"
+DEFAULT_WEB_SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "group_b_open_ended.yaml"
 
 
 def _progress_bar(total: int, label: str):
@@ -436,8 +436,9 @@ def build_parser() -> argparse.ArgumentParser:
     atlas.set_defaults(func=cmd_atlas)
     serve = sub.add_parser("serve", help="live-tuning web app (Viser): 3D scene, sliders, plots; prints its URL")
     serve.add_argument("scenario", nargs="?",
-                       help="scenario file (default: scenarios/paper_group_b_cable.yaml, the paper's group B on the "
-                       "cable plant); looked up as for `run`; its folder fills the scenario menu")
+                       help="scenario file (default: scenarios/group_b_open_ended.yaml, group B's mass mismatch "
+                       "with fixed-frequency disturbances, for sessions of any length); looked up as for `run`; its "
+                       "folder fills the scenario menu")
     serve.add_argument("--host", default="127.0.0.1", help="interface to bind (default 127.0.0.1: this machine only)")
     serve.add_argument("--port", type=int, default=8080, help="port (0: any free port; the URL printed is the real one)")
     serve.add_argument("--controller", help=CONTROLLER_HELP)

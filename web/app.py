@@ -121,7 +121,7 @@ class RunClock:
 
 
 class App:
-    def __init__(self, scenario: str | Path = REPO / "scenarios" / "paper_group_b_cable.yaml", controller: str | None = None,
+    def __init__(self, scenario: str | Path = REPO / "scenarios" / "group_b_open_ended.yaml", controller: str | None = None,
                  host: str = "127.0.0.1", port: int = 8080, duration: float = WEB_DURATION_S, server: bool = True,
                  runs_dir: str | Path = "runs", overrides: dict | None = None, compare: str | None = None,
                  seed: int | None = None, atlas: str | Path | None = None):

@@ -1,0 +1,33 @@
+# The web sandbox's default (make run): group B's mass mismatch (5 kg payload, model 1 kg) and
+# disturbances of the paper's amplitudes at fixed frequencies, so a session can run as long as its
+# user likes. The paper's own terms 15 sin(sin(0.02t)t) and 15 sin(cos(0.04t+pi)t) speed up as t
+# grows, past what the cable and attitude levels follow (paper_group_b_cable.yaml diverges after
+# its 20 s with both controllers); here their frequencies are those they have near t = 20 s.
+name: group_b_open_ended
+description: "Group B for an open-ended session: 5 kg payload (model 1 kg), the paper's force amplitudes at fixed frequencies."
+seed: 12
+duration_s: 600
+rates: {physics_hz: 1000, control_hz: 500}
+payload: {mass_kg: 5.0, inertia_kgm2: [0.688, 0.594, 0.783]}
+quadrotors: {count: 3}
+cables: {length_m: 1.0, attachment_radius_m: 0.5, attachment_height_m: 0.1}
+controller:
+  name: baseline
+  reference: {payload_mass_kg: 1.0, payload_inertia_kgm2: [0.125, 0.125, 0.1666667]}
+  payload: {kp: [20, 20, 1000], kd: [10, 10, 200], kR: 20, kOmega: 10, Q: [[0.05, 0.05], [0.05, 0.05], [1, 1]]}
+  integral: {h_x0: 1.0, h_R0: 0.1, h_xi: 0.1, c_q: 0.01}
+trajectory:
+  type: circle
+  center_m: [0, 0, 1.5]
+  radius_m: 1.0
+  period_s: 10
+  ramp_s: 3
+  attitude: {axis: [0, 0, 1], amplitude_deg: 15, period_s: 8, ramp_s: 2}
+disturbances:
+  payload_force:
+    - [{type: noise, std: 0.3}, {type: expression, expr: "15 sin(0.75t)+cos(0.5t)"}]
+    - [{type: noise, std: 0.3}, {type: expression, expr: "15 sin(0.3t+pi)+5cos(0.5t)"}]
+    - [{type: noise, std: 0.3}, {type: expression, expr: "-25 sin(1.5t)+cos(0.5t)"}]
+  payload_moment: [[{type: noise, std: 0.05}], [{type: noise, std: 0.05}], [{type: noise, std: 0.05}]]
+  quadrotor_force: [[{type: noise, std: 0.1}], [{type: noise, std: 0.1}], [{type: noise, std: 0.1}]]
+  quadrotor_moment: [[{type: noise, std: 0.005}], [{type: noise, std: 0.005}], [{type: noise, std: 0.005}]]
