@@ -10,7 +10,7 @@ fused exactly, and the output is that estimate carried forward to step k:
   estimate (only when a sample has just changed the lagged estimate; otherwise one more step of the
   previous output); Omega_i = latest gyro reading - bias estimate;
 - cable directions and rates from those poses (cable.py); stretch is not estimated (0); tension is
-  estimated with an IMU (tension.py, from the accelerometers and the commanded thrusts), else 0.
+  estimated from the quadrotors' specific forces and commanded thrusts (tension.py).
 This is exact for a linear filter (the same numbers as fusing each sample at its own time and
 predicting to now) at the cost of h extra gyro steps per quadrotor and sample.
 
@@ -72,8 +72,8 @@ class FilterParams:
     accel_noise_density: float = 0.0  # q_a, (m/s^2)^2 / Hz: reading variance times reading period
     accel_offset_psd: float = 0.0  # q_c, (m/s^3)^2 / Hz: how fast the acceleration offset may drift
     initial_accel_offset_std_mps2: float = 0.0
-    # The cable tension observer (tension.py), with an IMU only: quadrotor masses, the thrust they
-    # start with, and the low-pass time constant.
+    # The cable tension observer (tension.py): quadrotor masses, the thrust they start with, and the
+    # low-pass time constant.
     quad_mass: tuple = ()
     rest_thrust: tuple = ()
     tension_tau_s: float = 0.02
@@ -152,7 +152,7 @@ class KinematicFilter:
                          p.payload_angular_psd, p.gravity_mps2]
         self.views = w
         self.tension = None  # without the quadrotors' masses (a caller that gives none) tension reads 0
-        if p.imu and len(p.quad_mass) == n:
+        if len(p.quad_mass) == n:
             self.tension = TensionObserver(np.array(p.quad_mass), init["tension"], np.array(p.rest_thrust), dt,
                                            p.tension_tau_s)
 
@@ -172,8 +172,15 @@ class KinematicFilter:
               self.dims, out)
         if self.tension is not None:
             layout = self.layout
-            layout.view(out, "tension")[:] = self.tension.update(layout.view(out, "R"), layout.view(out, "q"),
-                                                                   accel[1:])
+            R = layout.view(out, "R")
+            if self.p.imu:  # the accelerometers' readings, turned into the world frame
+                force = np.einsum("nij,nj->ni", R, accel[1:])
+            else:  # the filter's acceleration estimates (constant acceleration), or none
+                force = np.zeros((self.n, 3))
+                if self.p.translation_order == 3:
+                    force[:] = self.views["X"][1:, :, 2]
+                force[:, 2] += self.p.gravity_mps2
+            layout.view(out, "tension")[:] = self.tension.update(R, layout.view(out, "q"), force)
         return out
 
     @property

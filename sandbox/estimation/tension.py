@@ -1,15 +1,18 @@
-"""Cable tensions from each quadrotor's accelerometer and its commanded thrust (sensing.model
-mocap_imu), for the adaptation gate (docs/sensing-and-estimation.md, "Cable tension").
+"""Cable tensions from each quadrotor's specific force and its commanded thrust, for the adaptation
+gate (docs/sensing-and-estimation.md, "Cable tension").
 
-Quadrotor i is pulled along q_i (toward its attachment point) by its cable, so its accelerometer's
-specific force f_i (body frame) obeys
+Quadrotor i is pulled along q_i (toward its attachment point) by its cable, so its specific force
+s_i = a_i + g e3 (world frame) obeys
 
-    m_i R_i f_i = F_i R_i e3 + T_i q_i,      hence      T_i = (R_i^T q_i) . (m_i f_i - F_i e3),
+    m_i s_i = F_i R_i e3 + T_i q_i,      hence      T_i = q_i . (m_i s_i - F_i R_i e3),
 
-with F_i the thrust acting over the reading's period: the command of the step before (held by
-the actuators; a motor lag or a command delay makes it differ, which the error budget of the docs
-counts). q_i and R_i are the filter's estimates. The raw value carries the accelerometer's noise
-times m_i, so it is smoothed by a first-order low-pass of time constant `tau_s`.
+with F_i the thrust acting over the step: the command of the step before (held by the actuators; a
+motor lag or a command delay makes it differ, which the error budget of the docs counts). q_i and
+R_i are the filter's estimates; s_i is R_i times the accelerometer's reading with an IMU
+(sensing.model mocap_imu), else the filter's own acceleration estimate plus g e3 (mocap_gyro with
+the constant-acceleration model; with constant velocity, g e3 alone: a quasi-static reading). The
+raw value carries the sensor's noise times m_i, so it is smoothed by a first-order low-pass of time
+constant `tau_s`.
 """
 
 from __future__ import annotations
@@ -23,14 +26,14 @@ from sandbox.jit import jit
 
 @jit
 def tension_from_specific_force(R, q, force, thrust, mass):
-    """(n,) raw tensions: T_i = (R_i^T q_i) . (m_i f_i - F_i e3) for (n, 3, 3) R, (n, 3) q, (n, 3) f."""
+    """(n,) raw tensions T_i = q_i . (m_i s_i - F_i R_i e3) for (n, 3, 3) R, (n, 3) q and the (n, 3)
+    specific forces s_i in the world frame."""
     n = q.shape[0]
     out = np.empty(n)
     for i in range(n):
         s = 0.0
         for c in range(3):
-            b = R[i, 0, c] * q[i, 0] + R[i, 1, c] * q[i, 1] + R[i, 2, c] * q[i, 2]  # (R_i^T q_i)_c
-            s += b * (mass[i] * force[i, c] - (thrust[i] if c == 2 else 0.0))
+            s += q[i, c] * (mass[i] * force[i, c] - thrust[i] * R[i, c, 2])
         out[i] = s
     return out
 
@@ -50,7 +53,8 @@ class TensionObserver:
         self.thrust[:] = thrust
 
     def update(self, R: np.ndarray, q: np.ndarray, force: np.ndarray) -> np.ndarray:
-        """One control step: R (n, 3, 3), q (n, 3) estimates, force (n, 3) the quadrotors' readings."""
+        """One control step: R (n, 3, 3), q (n, 3) estimates, force (n, 3) the quadrotors' specific
+        forces in the world frame."""
         raw = tension_from_specific_force(R, q, force, self.thrust, self.mass)
         self.tension += self.alpha * (raw - self.tension)
         return self.tension
