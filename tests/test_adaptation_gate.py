@@ -123,3 +123,33 @@ def test_the_hedge_follows_a_shortfall_and_decays_when_it_ends():
     for _ in range(5000):
         first_level_step(c)
     assert abs(c.mem3[fl.HEDGE_R, 0]) < 1e-3 * 2.0 / J / kR
+
+
+def test_a_wrench_outside_the_feasible_set_leaves_its_shortfall_to_the_hedge():
+    """Hover's payload 0.5 m above its reference: the PD asks the cables to push it down
+    (F_z = m_bar (g - kp_z e_z) < 0), which no cable can. The bounded allocation returns the closest
+    feasible forces; their shortfall F_d - sum mu_i is what the hedge is fed, and at the next step the
+    hedge's velocity state moves by dt times -(shortfall / m_bar), so the laws learn from the error
+    the achievable wrench leaves (first_level.hedged_errors)."""
+    from sandbox.api import make_runner
+    from sandbox.references import reference_rows
+
+    runner = make_runner("scenarios/hover.yaml", "adaptive_neuro", 1.0)
+    try:
+        c = runner.a.controller
+        state = runner.a.plant.read().copy()
+        ref = reference_rows(runner.a.trajectory, np.zeros(1))[0]
+        layout = c.telemetry_layout
+        state[2] += 0.5  # x0_z: 0.5 m above the reference
+        c.update(0.0, state, ref)
+        tel = {name: layout.view(c.telemetry, name) for name in ("F_d", "mu_d", "allocation_bounded")}
+        assert tel["allocation_bounded"] == 1.0 and tel["F_d"][2] < 0.0
+        shortfall = tel["F_d"] - tel["mu_d"].sum(axis=0)
+        np.testing.assert_allclose(c.mem3[fl.DEFICIT_F], shortfall, rtol=0, atol=1e-9 * abs(tel["F_d"][2]))
+        assert shortfall[2] < -1.0  # the push the cables cannot give
+        v_before = c.mem3[fl.HEDGE_V, 2]
+        c.update(c.dt, state, ref)
+        nu = shortfall[2] / c.mem3[fl.M_BAR, 2]
+        assert c.mem3[fl.HEDGE_V, 2] - v_before == pytest.approx(-c.dt * nu, rel=1e-9)
+    finally:
+        runner.a.plant.close()

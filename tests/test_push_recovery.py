@@ -56,11 +56,14 @@ def test_a_gust_that_lifts_the_payload_slackens_the_cables_and_both_recover_with
 
 def test_without_the_gate_the_shared_mass_estimate_runs_away_in_the_gust():
     """With the cables slack the PD's damping outweighs g, U_z turns negative and Eq. 9's drive
-    flips sign: the estimate climbs toward its bound and the run is lost (docs/reproduction.md)."""
-    result, runner = simulate("scenarios/hover.yaml", controller="adaptive_neuro", duration=10.0,
-                              overrides={**GUST, "controller.adaptation.gate": False})
-    assert result.status.value == "diverged", result.status
+    flips sign: the estimate climbs toward its bound (the payload is 1 kg). With the hedge alone the
+    run survives it; with neither it is lost (docs/reproduction.md, the ablation)."""
+    no_gate = {**GUST, "controller.adaptation.gate": False}
+    result, runner = simulate("scenarios/hover.yaml", controller="adaptive_neuro", duration=10.0, overrides=no_gate)
     assert runner.log.channels()["m_bar"].max() > 3.0
+    neither, _ = simulate("scenarios/hover.yaml", controller="adaptive_neuro", duration=10.0,
+                          overrides={**no_gate, "controller.adaptation.hedging": False})
+    assert neither.status.value == "diverged", neither.status
 
 
 def test_without_the_saturated_correction_the_gust_turns_a_quadrotor_over():

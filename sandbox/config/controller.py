@@ -178,11 +178,11 @@ class AdaptationConfig(Strict):
     # frozen weights at errors the model no longer explains. Off by default: it bought nothing and cost
     # group B at 4 kg its run (docs/reproduction.md, the ablation of the gate and the hedge).
     gate_holds_output: bool = False
-    # Deviation (not in the paper) when on: pseudo-control hedging. The networks and estimate laws
-    # learn from the error the achievable wrench leaves, not the part the allocation could not
-    # deliver (first_level.hedged_errors). Off by default: on every case measured it changed nothing
-    # or cost group B at 4 kg its run (docs/reproduction.md).
-    hedging: bool = False
+    # Deviation (not in the paper): pseudo-control hedging. The networks and estimate laws learn from
+    # the error the achievable wrench leaves, not the part the allocation could not deliver
+    # (first_level.hedged_errors). It changes nothing while the allocation's bounds stay inactive; it
+    # is what lets group B at 4 kg complete (docs/reproduction.md, the ablation).
+    hedging: bool = True
     s_m: NonNegativeFloat = 0.01
     s_J: NonNegativeFloat = 0.01
     m_max: PositiveFloat = 6.0
