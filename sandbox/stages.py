@@ -63,10 +63,14 @@ class Sensors(Protocol):
 
 @runtime_checkable
 class Estimator(Protocol):
-    """From measurements to the state the controller reads."""
+    """From measurements to the state the controller reads (sandbox/estimation)."""
 
-    def update(self, t: float, measurement: object) -> np.ndarray:
-        """The estimated state row (state_layout); tension and stretch are not estimated (0)."""
+    def estimate(self, truth: np.ndarray, measurements: object) -> np.ndarray:
+        """The estimated state row (state_layout) of this control step; stretch is not estimated (0).
+        `truth` is the true state row, which only the ideal estimator passes through."""
+
+    def observe_command(self, thrust: np.ndarray) -> None:
+        """The thrusts (n,) the controller just commanded: the input the tension estimate uses."""
 
 
 @runtime_checkable

@@ -131,9 +131,8 @@ class NetworkConfig(Strict):
     rotational_widths: list[PositiveFloat] | None = None
     # Deviation (not in the paper): sigma-modification leakage on the weight laws, per axis,
     # W_bar_dot = gamma (s hbar - sigma W_bar) (Eqs. 11-12 plus -gamma sigma W_bar). 0 = the paper.
-    # The default 1e-4 (a time constant 1 / (gamma sigma) of 2-10 s at the default gammas) bounds the
-    # weights' drift: without it the rotational weights grew without end and group C diverged at
-    # 276 s (docs/reproduction.md, long runs).
+    # The default 1e-4 (a time constant 1 / (gamma sigma) of 2-100 s at the default gammas) bounds
+    # the weights' drift in long runs (docs/reproduction.md, "Long runs").
     sigma_x: tuple[NonNegativeFloat, NonNegativeFloat, NonNegativeFloat] = (1e-4, 1e-4, 1e-4)
     sigma_R: tuple[NonNegativeFloat, NonNegativeFloat, NonNegativeFloat] = (1e-4, 1e-4, 1e-4)
 
@@ -175,13 +174,13 @@ class AdaptationConfig(Strict):
     gate_tension_fraction: Annotated[float, msgspec.Meta(ge=0, le=1)] = 0.3
     gate_hold_s: Annotated[float, msgspec.Meta(ge=0, le=60)] = 0.5
     # While the gate is closed the networks also keep their last output, instead of evaluating their
-    # frozen weights at errors the model no longer explains. Off by default: it bought nothing and cost
-    # group B at 4 kg its run (docs/reproduction.md, the ablation of the gate and the hedge).
+    # frozen weights at errors the model no longer explains. Off by default (docs/reproduction.md,
+    # the ablation).
     gate_holds_output: bool = False
     # Deviation (not in the paper): pseudo-control hedging. The networks and estimate laws learn from
     # the error the achievable wrench leaves, not the part the allocation could not deliver
-    # (first_level.hedged_errors). It changes nothing while the allocation's bounds stay inactive; it
-    # is what lets group B at 4 kg complete (docs/reproduction.md, the ablation).
+    # (first_level.hedged_errors). It changes nothing while the allocation's bounds stay inactive
+    # (docs/reproduction.md, the ablation).
     hedging: bool = True
     s_m: NonNegativeFloat = 0.01
     s_J: NonNegativeFloat = 0.01
@@ -198,7 +197,7 @@ class AdaptationConfig(Strict):
     # Deviation (not in the paper): sigma-modification leakage of the estimates toward the reference
     # model, m_bar_dot = (Eq. 9) - sigma_m (m_bar - m0'), J_bar_dot = (Eq. 10) - sigma_J (J_bar - J0')
     # (1/s). 0 = the paper. The default sigma_J 0.05 (20 s) keeps the inertia estimates off their
-    # bounds in long runs (docs/reproduction.md, long runs).
+    # bounds in long runs (docs/reproduction.md, "Long runs").
     sigma_m: NonNegativeFloat = 0.0
     sigma_J: NonNegativeFloat = 0.05
 
