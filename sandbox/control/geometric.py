@@ -177,10 +177,10 @@ class GeometricController:
         p[fl.DEAD_ZONE_ON] = float(ad.dead_zone)
         p[fl.SHARED_MASS] = float(ad.mass_estimate == "shared")
         p[fl.FREEZE_SATURATED] = float(ad.freeze_when_saturated)
-        p[fl.GATE_ON] = float(ad.gate)
+        p[fl.GATE_ON] = float(self.adaptive and ad.gate)  # the baseline has no law to gate or hedge
         p[fl.GATE_TENSION] = ad.gate_tension_fraction * cfg.reference.payload_mass_kg * model.gravity / n
         p[fl.GATE_HOLD] = round(ad.gate_hold_s / self.dt)
-        p[fl.HEDGE_ON] = float(ad.hedging)
+        p[fl.HEDGE_ON] = float(self.adaptive and ad.hedging)
         p[fl.GATE_HOLDS_OUTPUT] = float(ad.gate_holds_output)
         p[fl.M_MAX], p[fl.M_MIN], p[fl.SIGMA_M], p[fl.SIGMA_J] = ad.m_max, ad.m_min, ad.sigma_m, ad.sigma_J
         adaptive = self.adaptive
