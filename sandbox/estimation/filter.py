@@ -152,6 +152,7 @@ class KinematicFilter:
                          p.payload_angular_psd, p.gravity_mps2]
         self.views = w
         self.tension = None  # without the quadrotors' masses (a caller that gives none) tension reads 0
+        self._specific_force = np.zeros((n, 3))
         if len(p.quad_mass) == n:
             self.tension = TensionObserver(np.array(p.quad_mass), init["tension"], np.array(p.rest_thrust), dt,
                                            p.tension_tau_s)
@@ -172,15 +173,14 @@ class KinematicFilter:
               self.dims, out)
         if self.tension is not None:
             layout = self.layout
-            R = layout.view(out, "R")
-            if self.p.imu:  # the accelerometers' readings, turned into the world frame
-                force = np.einsum("nij,nj->ni", R, accel[1:])
-            else:  # the filter's acceleration estimates (constant acceleration), or none
-                force = np.zeros((self.n, 3))
-                if self.p.translation_order == 3:
-                    force[:] = self.views["X"][1:, :, 2]
+            if self.p.imu:  # the accelerometers' readings (body frames)
+                force = accel[1:]
+            else:  # the filter's acceleration estimates (constant acceleration), or none, plus g e3
+                force = self._specific_force
+                force[:] = self.views["X"][1:, :, 2] if self.p.translation_order == 3 else 0.0
                 force[:, 2] += self.p.gravity_mps2
-            layout.view(out, "tension")[:] = self.tension.update(R, layout.view(out, "q"), force)
+            layout.view(out, "tension")[:] = self.tension.update(layout.view(out, "R"), layout.view(out, "q"), force,
+                                                                   self.p.imu)
         return out
 
     @property

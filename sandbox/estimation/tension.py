@@ -25,15 +25,18 @@ from sandbox.jit import jit
 
 
 @jit
-def tension_from_specific_force(R, q, force, thrust, mass):
+def tension_from_specific_force(R, q, force, body_frame, thrust, mass):
     """(n,) raw tensions T_i = q_i . (m_i s_i - F_i R_i e3) for (n, 3, 3) R, (n, 3) q and the (n, 3)
-    specific forces s_i in the world frame."""
+    specific forces: s_i = R_i force_i with body_frame (accelerometer readings), else force_i."""
     n = q.shape[0]
     out = np.empty(n)
     for i in range(n):
         s = 0.0
         for c in range(3):
-            s += q[i, c] * (mass[i] * force[i, c] - thrust[i] * R[i, c, 2])
+            f = force[i, c]
+            if body_frame:
+                f = R[i, c, 0] * force[i, 0] + R[i, c, 1] * force[i, 1] + R[i, c, 2] * force[i, 2]
+            s += q[i, c] * (mass[i] * f - thrust[i] * R[i, c, 2])
         out[i] = s
     return out
 
@@ -52,9 +55,9 @@ class TensionObserver:
         """The thrust just commanded: it acts over the next reading's period."""
         self.thrust[:] = thrust
 
-    def update(self, R: np.ndarray, q: np.ndarray, force: np.ndarray) -> np.ndarray:
+    def update(self, R: np.ndarray, q: np.ndarray, force: np.ndarray, body_frame: bool) -> np.ndarray:
         """One control step: R (n, 3, 3), q (n, 3) estimates, force (n, 3) the quadrotors' specific
-        forces in the world frame."""
-        raw = tension_from_specific_force(R, q, force, self.thrust, self.mass)
+        forces, in their body frames (accelerometer readings) or in the world frame."""
+        raw = tension_from_specific_force(R, q, force, body_frame, self.thrust, self.mass)
         self.tension += self.alpha * (raw - self.tension)
         return self.tension
