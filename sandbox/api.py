@@ -13,9 +13,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from sandbox.build import assemble
+from sandbox.run.assembly import assemble
 from sandbox.config.load import load_scenario
-from sandbox.runner import RunResult, Runner
+from sandbox.run.runner import RunResult, Runner
 
 
 def make_runner(scenario, controller: str | None = None, duration: float | None = None, seed: int | None = None,
@@ -47,7 +47,7 @@ def simulate(scenario, controller=None, duration=None, seed=None, out: str | Pat
 
     result.status is completed, diverged or stopped (result.reason says why); result.metrics holds
     what metrics.json holds. runner.log.channels() gives every logged channel as numpy arrays.
-    Bad input raises sandbox.errors.ConfigError naming the field. The plant is closed on return.
+    Bad input raises sandbox.core.errors.ConfigError naming the field. The plant is closed on return.
     """
     runner = make_runner(scenario, controller, duration, seed, overrides)
     try:

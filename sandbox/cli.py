@@ -11,7 +11,7 @@ import sys
 from pathlib import Path
 
 from sandbox.control.registry import BUILTIN, controller_names, is_known
-from sandbox.errors import ConfigError
+from sandbox.core.errors import ConfigError
 
 EXIT_OK, EXIT_DIVERGED, EXIT_BAD_INPUT = 0, 1, 2
 DEFAULT_WEB_SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "group_b_open_ended.yaml"
@@ -64,8 +64,8 @@ def cmd_run(args) -> int:
 
 def _replay_events(args, formats) -> int:
     """`sandbox run --replay-events SAVED_DIR`: the saved run again, headless, checked bit for bit."""
-    from sandbox.replay import replay_events
-    from sandbox.runner import ExitStatus
+    from sandbox.run.replay import replay_events
+    from sandbox.run.runner import ExitStatus
 
     given = [flag for flag, value in (("SCENARIO", args.scenario), ("--controller", args.controller),
                                       ("--duration", args.duration), ("--seed", args.seed), ("--set", args.set))
@@ -170,7 +170,7 @@ def _parse_size(text: str) -> tuple[int, int]:
 def cmd_bench(args) -> int:
     if args.env:  # gymnasium is an optional extra ([rl]); loaded only here
         try:
-            from sandbox.envs.bench import env_benchmark
+            from sandbox.bench.envs import env_benchmark
         except ModuleNotFoundError as exc:
             raise ConfigError("--env", f"needs the optional extra rl ({exc.name} is missing): "
                               "pip install -e '.[rl]'") from None
@@ -180,7 +180,7 @@ def cmd_bench(args) -> int:
 
         figures = run_web_benchmarks(duration=60.0 if args.duration is None else args.duration)
     else:
-        from sandbox.bench import realistic_comparison, run_benchmark, scale_benchmark, solver_comparison
+        from sandbox.bench.closed_loop import realistic_comparison, run_benchmark, scale_benchmark, solver_comparison
 
         if args.scale:
             print("scale: circle scenario, 1000 Hz physics, 500 Hz control, logging on")
@@ -224,7 +224,7 @@ def cmd_compare(args) -> int:
 
 
 def cmd_crosscheck(args) -> int:
-    from sandbox.crosscheck import crosscheck, write_plot
+    from sandbox.report.crosscheck import crosscheck, write_plot
     from sandbox.report.style import parse_formats
 
     formats = parse_formats(args.format)

@@ -1,7 +1,7 @@
 """Compile the per-step kernels once, so that the first real run does not pay for it.
 
 `make run` and `make test` call `python -m sandbox.warm` after installing. numba compiles each
-kernel on its first call and caches it beside the source (sandbox/jit.py); on two cores that takes
+kernel on its first call and caches it beside the source (sandbox/core/jit.py); on two cores that takes
 about a minute, which otherwise lands in the first web session or in whichever test runs first
 (a 0.02 s run then timed out at 60 s while two test workers compiled at once). Later calls load the
 cache in about a second. The warm-up flies hover briefly with each controller, ideal and with the

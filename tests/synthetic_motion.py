@@ -15,8 +15,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from sandbox.conventions import expm_so3, rot_x, rot_z, vee
-from sandbox.state import state_layout
+from sandbox.core.conventions import expm_so3, rot_x, rot_z, vee
+from sandbox.core.state import state_layout
 
 N = 3
 RHO = np.array([[0.5 * np.cos(a), 0.5 * np.sin(a), 0.1] for a in 2 * np.pi * np.arange(N) / N])

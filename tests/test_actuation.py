@@ -17,7 +17,7 @@ from sandbox.actuation import RotorActuator, WrenchActuator, build_actuator, rea
 from sandbox.actuation.kernels import rotor_step, wrench_step
 from sandbox.actuation.mixer import mix
 from sandbox.config.actuation import ActuationConfig, RotorConfig
-from sandbox.errors import ConfigError
+from sandbox.core.errors import ConfigError
 
 REPO = Path(__file__).resolve().parents[1]
 URDF = REPO / "urdf" / "quadrotor.urdf"

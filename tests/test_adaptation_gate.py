@@ -101,7 +101,7 @@ def test_the_networks_learn_only_the_achievable_part_of_an_error():
 def _rotation_with_error(e_R):
     """R0 with (R_d^T R0 - R0^T R_d)^vee / 2 = e_R for R_d = I: R0 = exp([theta]x) with
     sin|theta| theta/|theta| = e_R."""
-    from sandbox.conventions import expm_so3
+    from sandbox.core.conventions import expm_so3
 
     s = np.linalg.norm(e_R)
     theta = np.arcsin(s) * e_R / s

@@ -5,7 +5,7 @@ import pytest
 from scipy.optimize import nnls
 
 from sandbox.control.allocation import allocate_nominal, nominal_matrices
-from sandbox.conventions import expm_so3
+from sandbox.core.conventions import expm_so3
 
 
 class Nominal:

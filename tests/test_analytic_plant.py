@@ -4,7 +4,7 @@ energy, the order of its integrators, and the interface the runner and the web a
 import numpy as np
 import pytest
 
-from sandbox.build import assemble
+from sandbox.run.assembly import assemble
 from sandbox.config.load import load_scenario
 
 HOVER = {"name": "analytic", "plant": {"type": "analytic"}, "trajectory": {"type": "hover", "position_m": [0, 0, 1]}}
@@ -107,7 +107,7 @@ def test_integrator_converges_at_its_order(integrator, order):
 def test_closed_loop_with_a_mass_change_matches_the_pybullet_plant():
     """Group B (5 kg payload, 1 kg reference model), the web slider moving the payload to 6 kg
     after 1 s: the baseline sags by most of a metre on either plant, and the two plants agree."""
-    from sandbox.runner import Runner
+    from sandbox.run.runner import Runner
 
     results = {}
     for plant_type in ("pybullet", "analytic"):

@@ -5,7 +5,7 @@ import json
 import pytest
 
 from sandbox.api import simulate
-from sandbox.errors import ConfigError
+from sandbox.core.errors import ConfigError
 
 
 @pytest.mark.parametrize("name", ["circle.yaml", "scenarios/circle.yaml"])

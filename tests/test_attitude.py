@@ -3,7 +3,7 @@
 import numpy as np
 
 from sandbox.control import attitude as at
-from sandbox.conventions import expm_so3, rot_x, rot_z, rotation_angle
+from sandbox.core.conventions import expm_so3, rot_x, rot_z, rotation_angle
 from sandbox.plant.urdf_params import read_quadrotor, resolve_urdf
 
 

@@ -1,7 +1,7 @@
 """The bench's compiled loop does the runner's work: its log is the runner's, bit for bit.
 
 `sandbox bench` reads the compiled loop's speed as what the closed loop would cost with all its
-arithmetic in one compiled call per step (sandbox/bench_layers.py). That reading holds only if the
+arithmetic in one compiled call per step (sandbox/bench/layers.py). That reading holds only if the
 two compute the same thing: the same read-out, controller, disturbances, actuator clip, body
 wrenches, divergence check and log row, in the same order, so that the physics they drive stays
 identical step after step. One differing bit in any stage would grow into a different trajectory.
@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from sandbox.api import make_runner
-from sandbox.bench_layers import CompiledLoop
+from sandbox.bench.layers import CompiledLoop
 
 SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
 

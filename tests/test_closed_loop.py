@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from sandbox.api import simulate
-from sandbox.metrics import attitude_error_deg, position_error_m
+from sandbox.run.metrics import attitude_error_deg, position_error_m
 from tests.conftest import SCENARIOS
 
 
@@ -68,7 +68,7 @@ def test_unstable_scenario_diverges_with_a_reason_and_keeps_its_log(tmp_path):
     assert result.reason and result.t_end < 10.0
     import json
 
-    from sandbox.log import read_log
+    from sandbox.run.log import read_log
 
     metrics = json.loads((tmp_path / "metrics.json").read_text())
     assert metrics["status"] == "diverged" and metrics["reason"] == result.reason

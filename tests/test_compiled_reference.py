@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from sandbox.api import simulate
-from sandbox.log import read_log
+from sandbox.run.log import read_log
 from tests.conftest import REPO, SCENARIOS
 
 # A 20 deg cone on 30 deg cables: the allocation's bounds are active on every step, so the QP runs too.

@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from sandbox.conventions import expm_so3, quat_wxyz_from_matrix, quat_xyzw_from_matrix, rpy_from_matrix, \
+from sandbox.core.conventions import expm_so3, quat_wxyz_from_matrix, quat_xyzw_from_matrix, rpy_from_matrix, \
     rotation_from_rpy
 from sandbox.plant.quiet import quiet_native_stdout
 

@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 
 from sandbox.cli import main
-from sandbox.crosscheck import open_loop
+from sandbox.report.crosscheck import open_loop
 
 REPO = Path(__file__).resolve().parents[1]
 GROUP_A = str(REPO / "scenarios" / "paper_group_a.yaml")
@@ -42,7 +42,7 @@ def test_plants_that_differ_are_caught(monkeypatch):
     keeps the scenario's) separates the plants by more than the open-loop bound."""
     figures, _ = open_loop(GROUP_A, 1.0)
     assert figures["pos_diff_max_m"] < 1e-3
-    import sandbox.crosscheck as cc
+    import sandbox.report.crosscheck as cc
 
     original = cc.assemble
 

@@ -7,7 +7,7 @@ import yaml
 
 from sandbox.config.disturbance import DisturbanceConfig, NoiseTerm, SineTerm
 from sandbox.disturbances import build_disturbances
-from sandbox.errors import ConfigError
+from sandbox.core.errors import ConfigError
 
 N_QUADS = 3
 

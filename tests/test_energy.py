@@ -14,7 +14,7 @@ import pybullet as pb
 import pytest
 
 from sandbox.api import make_runner
-from sandbox.build import assemble
+from sandbox.run.assembly import assemble
 from sandbox.config.load import load_scenario
 from sandbox.plant.pybullet_plant import InitialState, PyBulletPlant
 from test_slack_cables import SCENARIOS

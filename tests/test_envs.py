@@ -11,8 +11,8 @@ from gymnasium.utils.env_checker import check_env
 from sandbox.cli import main
 from sandbox.config.load import load_scenario
 from sandbox.envs import ENV_ID, CableTransportEnv
-from sandbox.errors import ConfigError
-from sandbox.log import read_log
+from sandbox.core.errors import ConfigError
+from sandbox.run.log import read_log
 
 SHORT = {"duration_s": 0.3}  # 150 control steps: the circle's gusts and sensor noise already act
 SENSING = {"sensing.model": "mocap_gyro", "estimation.model": "filter"}

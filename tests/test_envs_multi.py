@@ -5,7 +5,7 @@ import pytest
 from pettingzoo.test import parallel_api_test
 
 from sandbox.envs import CableTransportParallelEnv
-from sandbox.errors import ConfigError
+from sandbox.core.errors import ConfigError
 
 SHORT = {"duration_s": 0.2}
 

@@ -19,11 +19,11 @@ import kalman_theory as kt
 import synthetic_motion as sm
 from sandbox.config.estimation import ConstantAccelerationModel, ConstantVelocityModel, EstimationConfig
 from sandbox.config.sensing import GyroConfig, MocapConfig, SensingConfig
-from sandbox.conventions import expm_so3, rotation_angle, vee
+from sandbox.core.conventions import expm_so3, rotation_angle, vee
 from sandbox.estimation import IdealEstimator, build_estimator
 from sandbox.estimation.metrics import estimation_errors
 from sandbox.sensing import build_sensors
-from sandbox.state import state_layout
+from sandbox.core.state import state_layout
 
 REPO = Path(__file__).resolve().parents[1]
 HZ, DT = 500, 1.0 / 500

@@ -23,9 +23,9 @@ import kalman_theory as kt
 import synthetic_motion as sm
 from sandbox.config.estimation import EstimationConfig
 from sandbox.config.sensing import SensingConfig
-from sandbox.conventions import vee
+from sandbox.core.conventions import vee
 from sandbox.estimation.metrics import estimation_errors
-from sandbox.state import state_layout
+from sandbox.core.state import state_layout
 
 HZ, DT = 500, 1.0 / 500
 LAYOUT = state_layout(sm.N)

@@ -21,7 +21,7 @@ import numpy as np
 import pytest
 
 from sandbox.api import simulate
-from sandbox.log import read_log
+from sandbox.run.log import read_log
 from sandbox.report.export import read_csv, write_csv
 from sandbox.report.render import RenderSpec, frame_count, render
 

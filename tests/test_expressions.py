@@ -9,7 +9,7 @@ import pytest
 
 from sandbox.disturbances import expression as expression_module
 from sandbox.disturbances.expression import compile_expression
-from sandbox.errors import ConfigError
+from sandbox.core.errors import ConfigError
 
 FIELD = "disturbances.payload_force[0]"
 T = np.linspace(0.0, 60.0, 6001)

@@ -23,9 +23,9 @@ from matplotlib.collections import PolyCollection
 
 from sandbox.api import simulate
 from sandbox.config.scenario import Scenario
-from sandbox.conventions import expm_so3
-from sandbox.crosscheck import Traces, plot_figure, write_plot
-from sandbox.log import read_log
+from sandbox.core.conventions import expm_so3
+from sandbox.report.crosscheck import Traces, plot_figure, write_plot
+from sandbox.run.log import read_log
 from sandbox.report import style
 from sandbox.report.compare import make_figures, write_figures
 from sandbox.report.labels import FIELDS, axis_label

@@ -12,9 +12,9 @@ import synthetic_motion as sm
 from sandbox.api import simulate
 from sandbox.config.estimation import EstimationConfig
 from sandbox.config.sensing import AccelerometerConfig, GyroConfig, MocapConfig, SensingConfig
-from sandbox.conventions import expm_so3
+from sandbox.core.conventions import expm_so3
 from sandbox.sensing import build_sensors
-from sandbox.state import state_layout
+from sandbox.core.state import state_layout
 
 HZ, DT, G = 500, 1.0 / 500, 9.81
 LAYOUT = state_layout(sm.N)

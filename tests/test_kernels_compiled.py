@@ -33,9 +33,9 @@ LARGE_BYTES = 1 << 18  # calls whose arguments hold more (the log row's whole ta
 # tests/test_compiled_reference.py, which flies the whole loop both ways
 
 NOT_HERE = {
-    "sandbox.runner_kernels.write_row": "its argument is the log's whole chunk (LARGE_BYTES); "
+    "sandbox.run.kernels.write_row": "its argument is the log's whole chunk (LARGE_BYTES); "
                                         "tests/test_compiled_reference.py flies the loop both ways",
-    "sandbox.bench_layers.compiled_step": "the bench's compiled loop; its arguments hold the log's whole chunk "
+    "sandbox.bench.layers.compiled_step": "the bench's compiled loop; its arguments hold the log's whole chunk "
                                           "(LARGE_BYTES); tests/test_bench_layers.py matches its log to the runner's",
     "sandbox.aero.wind._wind_kernel": "off the per-step path: WindField.sample, for plots and tests",
     "sandbox.envs.reward.clip_action": "the learning environments' step (tests/test_envs.py)",

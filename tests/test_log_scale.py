@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from sandbox.api import make_runner, simulate
-from sandbox.log import read_log
-from sandbox.metrics import MetricsAccumulator, compute_metrics, slack_metrics
+from sandbox.run.log import read_log
+from sandbox.run.metrics import MetricsAccumulator, compute_metrics, slack_metrics
 from sandbox.sweep import load_sweep, run_sweep
 
 CIRCLE = "scenarios/circle.yaml"

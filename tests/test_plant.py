@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from sandbox.build import assemble
+from sandbox.run.assembly import assemble
 from sandbox.config.load import load_scenario
 
 

@@ -10,8 +10,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sandbox import metrics
-from sandbox.conventions import expm_so3
+from sandbox.run import metrics
+from sandbox.core.conventions import expm_so3
 from sandbox.plant.urdf_params import read_quadrotor, resolve_urdf
 from sandbox.report.plots import COMPRESSION_NOTE, make_run_figures, write_run_plots
 from sandbox.report.style import DPI
@@ -149,6 +149,6 @@ def test_write_run_plots_writes_four_pngs_of_figure_size(hover_run):
 
 
 def _read(run_dir):
-    from sandbox.log import read_log
+    from sandbox.run.log import read_log
 
     return read_log(run_dir / "log.npz")

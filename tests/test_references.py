@@ -13,7 +13,7 @@ import pytest
 import yaml
 
 from sandbox.config.trajectory import TrajectoryConfig
-from sandbox.conventions import hat, rotation_from_rpy
+from sandbox.core.conventions import hat, rotation_from_rpy
 from sandbox.references import build_trajectory
 
 H = 1e-4

@@ -14,9 +14,9 @@ import pytest
 
 import synthetic_motion as sm
 from sandbox.config.sensing import GyroConfig, MocapConfig, SensingConfig
-from sandbox.conventions import vee
+from sandbox.core.conventions import vee
 from sandbox.sensing import build_sensors
-from sandbox.state import state_layout
+from sandbox.core.state import state_layout
 
 HZ = 500
 DT = 1.0 / HZ

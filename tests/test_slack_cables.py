@@ -8,10 +8,10 @@ import pybullet as pb
 import pytest
 
 from sandbox.api import make_runner
-from sandbox.build import assemble
+from sandbox.run.assembly import assemble
 from sandbox.config.load import load_scenario
-from sandbox.log import read_log
-from sandbox.metrics import slack_metrics
+from sandbox.run.log import read_log
+from sandbox.run.metrics import slack_metrics
 from test_plant import hold_rest_wrench  # plain module imports: these tests also run under bare `pytest`
 
 SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"

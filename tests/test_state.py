@@ -1,10 +1,10 @@
 """The compiled views of a state row against its named layout: `state_views` and `tension_view`
-write their offsets by hand (sandbox/state.py), the layout derives them from the field list."""
+write their offsets by hand (sandbox/core/state.py), the layout derives them from the field list."""
 
 import numpy as np
 import pytest
 
-from sandbox.state import state_layout, state_size, state_views, tension_view
+from sandbox.core.state import state_layout, state_size, state_views, tension_view
 
 NAMES = ("x0", "v0", "R0", "Omega0", "x", "v", "R", "Omega", "q", "omega")
 

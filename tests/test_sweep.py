@@ -8,7 +8,7 @@ import shutil
 import pytest
 
 from sandbox.cli import main
-from sandbox.errors import ConfigError
+from sandbox.core.errors import ConfigError
 from sandbox.sweep import load_sweep, run_sweep
 from sandbox.sweep.results import read_table
 from sandbox.sweep.worker import run_one

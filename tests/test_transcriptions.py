@@ -11,7 +11,7 @@ import pytest
 from sandbox.control import cable as cb
 from sandbox.control import first_level as fl
 from sandbox.control.geometric import CB_AT, FL_AT
-from sandbox.conventions import expm_so3, hat, vee
+from sandbox.core.conventions import expm_so3, hat, vee
 from tests.test_adaptive_parts import RHO, make, paper
 
 G = 9.81

@@ -13,7 +13,7 @@ import pytest
 
 from sandbox.control.registry import BUILTIN
 from sandbox.control import first_level as fl
-from sandbox.state import StateView
+from sandbox.core.state import StateView
 from web.app import App
 from web.settings import DISTURBANCE_MAX, MASS_MIN_KG, SPEEDS
 
@@ -309,7 +309,7 @@ def test_burst_of_gui_events_from_three_threads(app):
 
 
 def test_simulation_package_does_not_import_web():
-    code = ("import sys, sandbox.api, sandbox.runner, sandbox.cli, sandbox.build, sandbox.replay; "
+    code = ("import sys, sandbox.api, sandbox.run.runner, sandbox.cli, sandbox.run.assembly, sandbox.run.replay; "
             "sys.exit(any(m == 'web' or m.startswith('web.') for m in sys.modules))")
     assert subprocess.run([sys.executable, "-c", code], cwd=REPO).returncode == 0
 

@@ -242,7 +242,7 @@ def test_replay_serves_a_saved_log_and_the_time_scrubber_moves_the_scene(tmp_pat
     from playwright.sync_api import sync_playwright
 
     from sandbox.api import simulate
-    from sandbox.log import read_log
+    from sandbox.run.log import read_log
 
     simulate(REPO / "scenarios" / "circle.yaml", duration=2.0, out=tmp_path / "run")
     ch, _ = read_log(tmp_path / "run" / "log.npz")

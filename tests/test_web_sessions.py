@@ -11,9 +11,9 @@ import pytest
 
 from sandbox.api import make_runner
 from sandbox.cli import main
-from sandbox.log import read_log
-from sandbox.replay import replay_events
-from sandbox.runner import ExitStatus
+from sandbox.run.log import read_log
+from sandbox.run.replay import replay_events
+from sandbox.run.runner import ExitStatus
 from web.app import App
 
 REPO = Path(__file__).resolve().parents[1]
@@ -81,7 +81,7 @@ def test_the_replay_compares_the_window_a_web_log_keeps(tmp_path):
     assert replay.identical and replay.saved_rows == len(saved["t"])
     # A changed event is caught: the replay must differ from the saved rows.
     meta["events"][-1]["value"] += 1e-9
-    from sandbox.log import write_log
+    from sandbox.run.log import write_log
 
     write_log(tmp_path / "edited" / "log.npz", saved, meta)
     edited = replay_events(tmp_path / "edited")

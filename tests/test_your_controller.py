@@ -14,7 +14,7 @@ import pytest
 from sandbox.api import make_runner, simulate
 from sandbox.config.load import load_scenario
 from sandbox.control.registry import controller_names, register_controller
-from sandbox.errors import ConfigError
+from sandbox.core.errors import ConfigError
 from sandbox.examples.team_pd import TeamPDController
 
 REPO = Path(__file__).resolve().parents[1]

@@ -33,9 +33,10 @@ import numpy as np
 from sandbox.api import make_runner
 from sandbox.control.registry import controller_names
 from sandbox.config.load import find_scenario
-from sandbox.errors import ConfigError
-from sandbox.runner import ExitStatus
-from sandbox.state import StateView
+from sandbox.core.errors import ConfigError
+from sandbox.run.runner import ExitStatus
+from sandbox.core.state import StateView
+from web.atlas import Cell
 from web.notices import Notices
 from web.settings import (AMPLITUDE, SPEEDS, DisturbanceState, check_controller, knob_value, knobs_for,
                           scenario_files)
@@ -50,19 +51,6 @@ BEHIND_FRAME_S, BEHIND_PLOT_S = 1.0 / 30.0, 1.0 / 6.0
 STATUS_S = 0.2
 REPO = Path(__file__).resolve().parents[1]
 REBUILDS = ("reset", "controller", "compare", "scenario", "cell")
-
-
-@dataclass(frozen=True)
-class Cell:
-    """An atlas cell opened live: the atlas's base scenario with the cell's fields (and the atlas's
-    fixed `set`), its seed, its controller and the atlas's duration."""
-
-    label: str
-    base: Path
-    overrides: dict
-    seed: int
-    controller: str
-    duration: float | None = None
 
 
 @dataclass(frozen=True)

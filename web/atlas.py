@@ -16,11 +16,12 @@ from __future__ import annotations
 
 import csv
 import json
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from sandbox.errors import ConfigError
+from sandbox.core.errors import ConfigError
 from sandbox.sweep.spec import resolve_base
 from web.controls import ORDER
 
@@ -37,6 +38,19 @@ def check_atlas_dir(folder: str | Path) -> Path:
     return folder
 
 
+@dataclass(frozen=True)
+class Cell:
+    """An atlas cell opened live: the atlas's base scenario with the cell's fields (and the atlas's
+    fixed `set`), its seed, its controller and the atlas's duration."""
+
+    label: str
+    base: Path
+    overrides: dict
+    seed: int
+    controller: str
+    duration: float | None = None
+
+
 def value_text(v) -> str:
     """An axis value as cells.csv writes it (sandbox/atlas/cells.py): repr of a float, str otherwise."""
     return repr(v) if isinstance(v, float) else str(v)
@@ -49,9 +63,6 @@ def _labels(values: list) -> list[str]:
 
 class AtlasView:
     def __init__(self, app, server, folder: str | Path):
-        from web.app import Cell
-
-        self._Cell = Cell
         self.app = app
         self.folder = check_atlas_dir(folder)
         self.spec = json.loads((self.folder / "atlas.json").read_text())
@@ -124,7 +135,7 @@ class AtlasView:
         overrides = {**self.spec.get("set", {}), self.x["field"]: xv, self.y["field"]: yv}
         for axis, value in ((self.x, xv), (self.y, yv)):  # fields tied to an axis take its value too
             overrides.update({other: value for other in axis.get("also", [])})
-        return self._Cell(label, Path(self.base), overrides, seed, controller, self.spec.get("duration_s"))
+        return Cell(label, Path(self.base), overrides, seed, controller, self.spec.get("duration_s"))
 
     def open(self, i: int, j: int, controller: str | None = None, seed: int | None = None) -> None:
         """What a click does: the cell's scenario, live, and the atlas's rows for it beside it."""

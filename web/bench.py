@@ -31,7 +31,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from sandbox.errors import ConfigError
+from sandbox.core.errors import ConfigError
 
 REPO = Path(__file__).resolve().parents[1]
 SCENARIO = REPO / "scenarios" / "paper_group_b.yaml"

@@ -21,10 +21,10 @@ from pathlib import Path
 
 import numpy as np
 
-from sandbox.build import attachment_points
+from sandbox.run.assembly import attachment_points
 from sandbox.config.load import load_scenario
-from sandbox.errors import ConfigError
-from sandbox.log import read_log
+from sandbox.core.errors import ConfigError
+from sandbox.run.log import read_log
 from sandbox.report.export import require_run_dir
 from sandbox.report.geometry import attachment_world, quad_arm_length
 from web.scene import PATH_DECIMATE, PATH_SECONDS, Scene

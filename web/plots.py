@@ -17,7 +17,7 @@ import numpy as np
 import viser
 import viser.uplot as uplot
 
-from sandbox.conventions import rotation_angle
+from sandbox.core.conventions import rotation_angle
 
 PLOT_SECONDS = 10.0
 PLOT_POINTS = 400

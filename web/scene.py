@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from sandbox.conventions import quat_wxyz_from_matrix
+from sandbox.core.conventions import quat_wxyz_from_matrix
 # The geometry lives in sandbox/report/geometry.py, shared with `sandbox render` and `sandbox export
 # --html`; the names stay importable from here.
 from sandbox.report.geometry import (FRONT_ROTORS, PAYLOAD_RGB, QUAD_BODY_M, REFERENCE_RGB,  # noqa: F401

@@ -26,7 +26,7 @@ from sandbox.actuation.kernels import rotor_step, speed_step, wrench_step
 from sandbox.actuation.layout import ROTOR_COUNT, RotorLayout
 from sandbox.actuation.mixer import allocation_matrix, mix, mixer_matrix
 from sandbox.config.actuation import RotorConfig
-from sandbox.errors import ConfigError
+from sandbox.core.errors import ConfigError
 
 
 class WrenchActuator:

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from sandbox.state import Command
+from sandbox.core.state import Command
 
 
 class CommandDelay:

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from sandbox.errors import ConfigError
+from sandbox.core.errors import ConfigError
 
 ROTOR_COUNT = 4  # the mixer inverts a 4 x 4 allocation
 _SPIN = {"ccw": 1.0, "cw": -1.0}  # +1: turning counter-clockwise seen from above (about +b3)

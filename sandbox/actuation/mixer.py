@@ -34,7 +34,7 @@ import numba
 import numpy as np
 
 from sandbox.actuation.layout import RotorLayout
-from sandbox.errors import ConfigError
+from sandbox.core.errors import ConfigError
 
 # Reported per quadrotor: which parts of the request the mixer had to give up.
 THRUST, TILT, YAW = 0, 1, 2

@@ -10,7 +10,7 @@ from pathlib import Path
 from sandbox.atlas.cells import cell_rows, grids, write_cells
 from sandbox.atlas.spec import Atlas
 from sandbox.atlas.worker import run_metrics_only
-from sandbox.errors import ConfigError
+from sandbox.core.errors import ConfigError
 from sandbox.sweep import run_sweep
 from sandbox.sweep.results import read_table
 

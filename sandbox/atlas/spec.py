@@ -26,7 +26,7 @@ import numpy as np
 
 from sandbox.control.registry import BUILTIN
 from sandbox.config.load import convert, read_yaml_mapping
-from sandbox.errors import ConfigError
+from sandbox.core.errors import ConfigError
 from sandbox.sweep.spec import Sweep, load_sweep, resolve_base
 
 ControllerName = Literal[tuple(BUILTIN)]  # type: ignore[valid-type]

@@ -1,7 +1,7 @@
 """One atlas run: metrics only, no log.npz (an atlas has hundreds of runs; a 20 s run's log is ~10 MB).
 
 The same plain function for the local process pool and a dask worker (`run_sweep(run_fn=...)`). The
-log stays in memory for the run, since the metrics are computed from it (sandbox/metrics.py), and is
+log stays in memory for the run, since the metrics are computed from it (sandbox/run/metrics.py), and is
 dropped with the process: only DIR/runs/<run_id>/metrics.json is written.
 """
 

@@ -21,7 +21,7 @@ from sandbox.config.randomize import RandomizeConfig
 from sandbox.config.sensing import SensingConfig
 from sandbox.config.trajectory import HoverConfig, TrajectoryConfig
 from sandbox.config.types import NonNegativeFloat, PositiveFloat, PositiveVec3, Strict, Vec3
-from sandbox.errors import ConfigError
+from sandbox.core.errors import ConfigError
 
 
 class Rates(Strict):
@@ -170,7 +170,6 @@ def validate_consistency(s: Scenario) -> None:
     _validate_sensing(s)
     _validate_randomize(s)
     _validate_log(s)
-    _validate_controller(s)
     points = s.cables.attachment_points_m
     if points is not None and len(points) != n:
         raise ConfigError("cables.attachment_points_m", f"needs {n} points (quadrotors.count); got {len(points)}")
@@ -206,23 +205,6 @@ def _validate_sensing(s: Scenario) -> None:
         raise ConfigError("estimation.translation.type", "with an IMU (sensing.model 'mocap_imu') the filter's "
                           "third state is the accelerometer offset; allowed: 'constant_acceleration'; got "
                           "'constant_velocity'")
-
-
-def _validate_controller(s: Scenario) -> None:
-    """The name must be a built-in, declared or registered controller; a controller of your own
-    gets its settings validated now, so a sweep fails before any run starts."""
-    from sandbox.control import registry
-
-    name = s.controller.name
-    if not registry.is_known(name):
-        raise ConfigError("controller.name", f"unknown controller '{name}'; allowed: {registry.allowed_text()}")
-    if registry.is_builtin(name):
-        if s.controller.settings:
-            raise ConfigError("controller.settings", f"'{name}' takes its settings from the controller sections "
-                              "(docs/scenarios.md); controller.settings is for a controller of your own (allowed "
-                              "here: {})")
-        return
-    registry.settings_of(registry.controller_class(name), s.controller.settings)
 
 
 def log_every(s: Scenario) -> int:

@@ -34,10 +34,10 @@ import math
 
 import numpy as np
 
-from sandbox.jit import jit
+from sandbox.core.jit import jit
 from sandbox.control.linalg import mat_t_vec, mat_vec, matvec_flat
 from sandbox.control.qp import solve_qp
-from sandbox.conventions import hat
+from sandbox.core.conventions import hat
 
 POLYGON_SIDES = 8  # m: the cone's inner polygon; 8 sides keep >= 92 % of the cone's width
 REGULARISATION = 1e-3  # eps, relative to the wrench weights (dimensionless; module docstring)

@@ -31,7 +31,7 @@ import math
 
 import numpy as np
 
-from sandbox.jit import jit
+from sandbox.core.jit import jit
 from sandbox.control.linalg import cross, mat_t_mat, mat_t_vec, mat_vec, vee_antisym
 
 # ---- scalar parameters of the attitude level, ap[...]

@@ -34,7 +34,7 @@ import math
 
 import numpy as np
 
-from sandbox.jit import jit
+from sandbox.core.jit import jit
 from sandbox.control.linalg import cross
 
 # ---- scalar parameters of the cable level, cp[...]

@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from sandbox.jit import jit
+from sandbox.core.jit import jit
 from sandbox.control.linalg import cross, mat_t_mat, mat_t_vec, mat_vec, vee_antisym
 from sandbox.control.rbf import hidden_layer, network_output
 

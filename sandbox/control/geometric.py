@@ -25,13 +25,13 @@ from sandbox.control import allocation as al
 from sandbox.control import attitude as at
 from sandbox.control import cable as cb
 from sandbox.control import first_level as fl
-from sandbox.jit import jit
+from sandbox.core.jit import jit
 from sandbox.control.linalg import cross, mat_t_vec
 from sandbox.control.lyapunov import solve_lyapunov, translational_lambda
 from sandbox.control.rbf import default_centers, default_widths, ring_centers, ring_for_gain
 from sandbox.control.tunables import Tunable, TunableSet
-from sandbox.layout import Layout
-from sandbox.state import Command, state_views, tension_view
+from sandbox.core.layout import Layout
+from sandbox.core.state import Command, state_views, tension_view
 
 
 @dataclass(frozen=True)
@@ -277,7 +277,7 @@ class GeometricController:
 
     # ------------------------------------------------------------------ the per-step call
     def update(self, t: float, state: np.ndarray, ref: np.ndarray) -> Command:
-        """state: the estimated state row (sandbox.state.state_layout); ref: the reference row
+        """state: the estimated state row (sandbox.core.state.state_layout); ref: the reference row
         (sandbox.references.REFERENCE_LAYOUT). Writes `telemetry` and returns the command views."""
         control_step(state, ref, self.dt, self.params, self.p3, self.centers, self.inv_two_b2, self.rho, self.p_pinv,
                      self.internal_gain, self.normals, self.quad, self.mem3, self.W, self.delta_xi, self.R_c_prev,

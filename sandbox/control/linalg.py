@@ -11,7 +11,7 @@ the same numbers and the same seed gives the same bits.
 from __future__ import annotations
 
 import numpy as np
-from sandbox.jit import jit
+from sandbox.core.jit import jit
 
 
 @jit

@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 
 from sandbox.control.tunables import TunableSet
-from sandbox.layout import Layout
-from sandbox.state import Command
+from sandbox.core.layout import Layout
+from sandbox.core.state import Command
 
 
 class ScheduledCommand:

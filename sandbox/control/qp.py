@@ -21,7 +21,7 @@ import math
 
 import numpy as np
 
-from sandbox.jit import jit
+from sandbox.core.jit import jit
 
 MAX_ITERATIONS = 200
 

@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 
-from sandbox.jit import jit
+from sandbox.core.jit import jit
 
 
 @jit

@@ -21,6 +21,9 @@ from __future__ import annotations
 import importlib
 from importlib.metadata import entry_points
 
+from sandbox.config.decode import convert
+from sandbox.core.errors import ConfigError
+
 ENTRY_POINT_GROUP = "cable_sandbox.controllers"
 BUILTIN = {"baseline": "sandbox.control.geometric:GeometricController",
            "adaptive_neuro": "sandbox.control.geometric:AdaptiveNeuroController"}
@@ -97,11 +100,23 @@ def build_controller(cfg, model, control_dt: float):
 
 def settings_of(cls: type, settings: dict):
     """`controller.settings` as the class's Settings struct; ConfigError naming the field."""
-    from sandbox.config.load import convert
-    from sandbox.errors import ConfigError
-
     try:  # every controller class declares its Settings struct (the template, docs/your-controller.md)
         return convert(settings, cls.Settings)
     except ConfigError as exc:
         raise ConfigError(f"controller.settings.{exc.field}" if exc.field else "controller.settings",
                           exc.message) from None
+
+
+def check_controller(cfg) -> None:
+    """The name must be a built-in, declared or registered controller; a controller of your own
+    gets its settings validated now, so a sweep fails before any run starts."""
+    name = cfg.name
+    if not is_known(name):
+        raise ConfigError("controller.name", f"unknown controller '{name}'; allowed: {allowed_text()}")
+    if is_builtin(name):
+        if cfg.settings:
+            raise ConfigError("controller.settings", f"'{name}' takes its settings from the controller sections "
+                              "(docs/scenarios.md); controller.settings is for a controller of your own (allowed "
+                              "here: {})")
+        return
+    settings_of(controller_class(name), cfg.settings)

@@ -23,7 +23,7 @@ from typing import Callable
 
 import numpy as np
 
-from sandbox.errors import ConfigError
+from sandbox.core.errors import ConfigError
 
 MAX_LENGTH = 500
 MAX_DEPTH = 50

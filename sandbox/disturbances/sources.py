@@ -33,7 +33,7 @@ from sandbox.config.disturbance import (
     TimeFunction,
 )
 from sandbox.disturbances.expression import compile_expression
-from sandbox.errors import ConfigError
+from sandbox.core.errors import ConfigError
 
 NOISE_SINUSOIDS = 32  # K; enough for a noise-like signal, cheap enough for 1000-step blocks
 

@@ -22,20 +22,20 @@ import math
 import gymnasium as gym
 import numpy as np
 
-from sandbox.build import assemble, attachment_points
+from sandbox.run.assembly import assemble, attachment_points
 from sandbox.config.load import find_scenario, load_scenario, read_yaml_mapping
 from sandbox.control.registry import is_builtin
-from sandbox.conventions import STANDARD_GRAVITY
+from sandbox.core.conventions import STANDARD_GRAVITY
 from sandbox.envs.options import EnvOptions, parse_options
 from sandbox.envs.randomize import draw_overrides
 from sandbox.envs.reward import clip_action, step_costs
 from sandbox.envs.stages import ActionCommand, Lookahead, SharedRead, SpeedDrivenRotors
-from sandbox.errors import ConfigError
-from sandbox.layout import Layout
+from sandbox.core.errors import ConfigError
+from sandbox.core.layout import Layout
 from sandbox.references import REFERENCE_LAYOUT, reference_rows
-from sandbox.runner import ExitStatus, Runner
-from sandbox.runner_kernels import divergence
-from sandbox.state import state_layout
+from sandbox.run.runner import ExitStatus, Runner
+from sandbox.run.kernels import divergence
+from sandbox.core.state import state_layout
 
 SEEN_FIELDS = ("x0", "v0", "R0", "Omega0", "x", "v", "R", "Omega", "q", "omega")  # state_layout minus tension, stretch
 REF_BLOCK = 1000

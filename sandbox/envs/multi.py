@@ -19,8 +19,8 @@ import numpy as np
 from pettingzoo import ParallelEnv
 
 from sandbox.envs.cable_transport import CableTransportEnv
-from sandbox.errors import ConfigError
-from sandbox.layout import Layout
+from sandbox.core.errors import ConfigError
+from sandbox.core.layout import Layout
 from sandbox.references import REFERENCE_LAYOUT
 
 PAYLOAD_FIELDS = ("x0", "v0", "R0", "Omega0")

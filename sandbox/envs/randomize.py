@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from sandbox.build import cable_lengths
+from sandbox.run.assembly import cable_lengths
 from sandbox.config.scenario import Scenario
 
 RANDOMIZE = 0x52414E44  # "RAND": keeps these keys apart from the sensing and disturbance streams

@@ -1,5 +1,5 @@
 """The per-control-step reward (options.RewardWeights), compiled: on 3-vectors the numpy version
-cost about 110 us a step, half the Runner's own step (sandbox/jit.py says why)."""
+cost about 110 us a step, half the Runner's own step (sandbox/core/jit.py says why)."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 
-from sandbox.jit import jit
+from sandbox.core.jit import jit
 
 POSITION, ATTITUDE, EFFORT, TENSION = 0, 1, 2, 3
 

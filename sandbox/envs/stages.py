@@ -1,4 +1,4 @@
-"""The stages an environment puts into an assembly before the Runner is built (sandbox/stages.py
+"""The stages an environment puts into an assembly before the Runner is built (sandbox/core/protocols.py
 protocols), so that the agent's action is what the runner applies and the observation is what the
 controller will read, while the Runner itself stays the one loop of every run.
 
@@ -16,8 +16,8 @@ from __future__ import annotations
 import numpy as np
 
 from sandbox.control.tunables import TunableSet
-from sandbox.layout import Layout
-from sandbox.state import Command
+from sandbox.core.layout import Layout
+from sandbox.core.state import Command
 
 
 class ActionCommand:

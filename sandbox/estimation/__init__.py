@@ -2,8 +2,8 @@
 `estimation:` section).
 
 `estimate(truth, measurements)` is called once per control step, after the sensors' `measure`, with
-the true state row and that step's `sandbox.measurements.Measurements`; it returns a new numpy row
-in `sandbox.state.state_layout(n)`. `IdealEstimator` returns the truth (sensing on, estimation off);
+the true state row and that step's `sandbox.core.measurements.Measurements`; it returns a new numpy row
+in `sandbox.core.state.state_layout(n)`. `IdealEstimator` returns the truth (sensing on, estimation off);
 `KinematicFilter` (filter.py) never reads it. docs/sensing-and-estimation.md has the equations.
 """
 
@@ -16,8 +16,8 @@ import numpy as np
 from sandbox.config.estimation import ConstantVelocityModel, EstimationConfig
 from sandbox.config.sensing import SensingConfig
 from sandbox.estimation.filter import FilterParams, KinematicFilter
-from sandbox.layout import Layout
-from sandbox.measurements import Measurements
+from sandbox.core.layout import Layout
+from sandbox.core.measurements import Measurements
 
 
 class IdealEstimator:

@@ -35,8 +35,8 @@ from numba import njit
 from sandbox.estimation import attitude, so3, translation
 from sandbox.estimation.cable import cable_state
 from sandbox.estimation.tension import TensionObserver
-from sandbox.layout import Layout
-from sandbox.measurements import Measurements
+from sandbox.core.layout import Layout
+from sandbox.core.measurements import Measurements
 
 FIELDS = ("x0", "v0", "R0", "Omega0", "x", "v", "R", "Omega", "q", "omega", "tension", "stretch")
 # The smallest gyro angle variance per step the filter assumes (rad^2): with a noiseless gyro and
@@ -308,7 +308,7 @@ def _step(k, fresh, z_pos, z_rot, valid, gyro, accel, ws, dims, out):
             for j in range(3):
                 pos[b, j] = Xc[b, j, 0]
                 vel[b, j] = Xc[b, j, 1]
-    # 4. The state row, in sandbox.state.state_layout order (FIELDS).
+    # 4. The state row, in sandbox.core.state.state_layout order (FIELDS).
     o = dims[18:]  # where each field of FIELDS starts in the row
     o_x0, o_v0, o_R0, o_W0, o_x, o_v, o_R, o_W, o_q, o_w, o_t, o_s = (o[0], o[1], o[2], o[3], o[4], o[5], o[6],
                                                                      o[7], o[8], o[9], o[10], o[11])

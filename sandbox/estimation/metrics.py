@@ -2,7 +2,7 @@
 
 A pure function of two dicts of channels ({field name: (K, ...) array}, as `Layout.unpack` gives
 them), so any saved log can be scored again. Angles are geodesic (the angle of R_true^T R_est, the
-angle between q_true and q_est) and reported in degrees like sandbox.metrics; vector errors are
+angle between q_true and q_est) and reported in degrees like sandbox.run.metrics; vector errors are
 Euclidean norms per step (and per cable for q_i and omega_i), then RMS and max over all of them.
 """
 
@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from sandbox.conventions import rotation_angle
+from sandbox.core.conventions import rotation_angle
 
 
 def _angle_between(a: np.ndarray, b: np.ndarray) -> np.ndarray:

@@ -1,6 +1,6 @@
 """Small SO(3), 3-vector and matrix helpers for the compiled per-step path of the estimator.
 
-`sandbox.conventions` has the numpy (stacked) versions; these are the same maps written as loops
+`sandbox.core.conventions` has the numpy (stacked) versions; these are the same maps written as loops
 on one 3-vector or 3x3 matrix, so numba compiles them to plain float arithmetic (a numpy call on a
 3-vector costs more than the arithmetic it does). Results are written into `out` arrays so the
 per-step path allocates nothing. With NUMBA_DISABLE_JIT=1 the same source runs as Python.

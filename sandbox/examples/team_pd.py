@@ -16,8 +16,8 @@ import msgspec
 import numpy as np
 
 from sandbox.control.tunables import Tunable, TunableSet
-from sandbox.layout import Layout
-from sandbox.state import Command, state_views
+from sandbox.core.layout import Layout
+from sandbox.core.state import Command, state_views
 
 E3 = np.array([0.0, 0.0, 1.0])
 

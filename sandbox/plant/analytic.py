@@ -5,7 +5,7 @@ the phi terms. The state is the payload (x0, v0, R0, Omega0), each cable directi
 velocity (q_i, omega_i with omega_i . q_i = 0) and each quadrotor's attitude (R_i, Omega_i); the
 quadrotor positions follow from the constraint x_i = x0 + R0 rho_i - l_i q_i, so the cables can
 neither stretch nor go slack. It has the PyBullet plant's interface (hold, step, read_state,
-set_payload_mass; sandbox/stages.py), so every scenario, controller and the web app run on it unchanged, and
+set_payload_mass; sandbox/core/protocols.py), so every scenario, controller and the web app run on it unchanged, and
 `sandbox crosscheck` can compare the two plants on the same wrenches.
 
 The equations of motion, and their derivation from Newton's laws, are in `lee_dynamics`.
@@ -21,11 +21,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from sandbox.conventions import E3, cross
+from sandbox.core.conventions import E3, cross
 from sandbox.plant.integrators import INTEGRATORS
 from sandbox.plant.lee_dynamics import Inputs, Model, dynamics
 from sandbox.plant.spec import InitialState, PlantSpec
-from sandbox.state import StateView, state_layout, state_size
+from sandbox.core.state import StateView, state_layout, state_size
 
 
 class AnalyticPlant:

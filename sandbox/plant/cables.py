@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from sandbox.conventions import quat_xyzw_from_matrix
+from sandbox.core.conventions import quat_xyzw_from_matrix
 from sandbox.plant.quiet import quiet_native_stdout
 
 with quiet_native_stdout():

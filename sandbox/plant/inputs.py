@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from sandbox.jit import jit
+from sandbox.core.jit import jit
 
 
 @jit

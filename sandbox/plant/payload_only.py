@@ -14,12 +14,12 @@ import numpy as np
 
 from sandbox.plant.quiet import quiet_native_stdout
 from sandbox.plant.spec import InitialState, PlantSpec
-from sandbox.state import StateView, state_layout, state_size
+from sandbox.core.state import StateView, state_layout, state_size
 
 with quiet_native_stdout():
     import pybullet as pb
 
-from sandbox.conventions import cross, quat_xyzw_from_matrix
+from sandbox.core.conventions import cross, quat_xyzw_from_matrix
 from sandbox.plant.pybullet_plant import ORIGIN, SOLVERS
 
 

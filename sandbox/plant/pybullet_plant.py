@@ -8,7 +8,7 @@ break (sandbox/plant/cables.py). The constraint solver is chosen by the scenario
 default because it keeps the rods at their length to micrometres and is faster than PGS here
 (docs/plant.md has the numbers).
 
-The plant is the truth stage of the loop (sandbox/stages.py): `read` fills the state row, `apply`
+The plant is the truth stage of the loop (sandbox/core/protocols.py): `read` fills the state row, `apply`
 takes the body-frame wrenches to hold, `step` advances. Time advances only through `step`. The held
 wrench is applied again before every physics step, because PyBullet clears external forces after
 each one. The logged tension is the constraint force PyBullet reports after a step: the force of
@@ -25,11 +25,11 @@ from sandbox.plant.quiet import quiet_native_stdout
 with quiet_native_stdout():  # importing pybullet prints its build time from C
     import pybullet as pb
 
-from sandbox.conventions import E3, quat_xyzw_from_matrix
+from sandbox.core.conventions import E3, quat_xyzw_from_matrix
 from sandbox.plant.cables import CableStatus, add_rod, add_slack
 from sandbox.plant.readout import BODY_FIELDS, fill_state
 from sandbox.plant.spec import InitialState, PlantSpec
-from sandbox.state import StateView, state_size
+from sandbox.core.state import StateView, state_size
 
 SOLVERS = {"dantzig": pb.CONSTRAINT_SOLVER_LCP_DANTZIG, "pgs": pb.CONSTRAINT_SOLVER_LCP_PGS}
 ORIGIN = (0.0, 0.0, 0.0)
@@ -187,7 +187,7 @@ class PyBulletPlant:
 
     # ----------------------------------------------------------------- read-out
     def read(self, out: np.ndarray | None = None) -> np.ndarray:
-        """The true state row (sandbox.state.state_layout) into `out` (default: the plant's own row).
+        """The true state row (sandbox.core.state.state_layout) into `out` (default: the plant's own row).
 
         Only the PyBullet calls and one list-to-array copy run in Python; the arithmetic is compiled
         (sandbox/plant/readout.py)."""

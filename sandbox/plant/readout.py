@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 
-from sandbox.jit import jit
+from sandbox.core.jit import jit
 
 BODY_FIELDS = 13  # position 3, quaternion 4, linear velocity 3, angular velocity 3
 
@@ -35,7 +35,7 @@ def matrix_from_quaternion(x, y, z, w, out):
 
 @jit
 def fill_state(raw, rho, length, broken, row):
-    """The state row (sandbox.state.state_layout) from the raw PyBullet read-out.
+    """The state row (sandbox.core.state.state_layout) from the raw PyBullet read-out.
 
     raw: (n + 1) bodies of BODY_FIELDS (payload first), then n constraint forces (3 each) of the
     cables' payload-end joints. getConstraintState gives the force in world coordinates with the

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from sandbox.errors import ConfigError
+from sandbox.core.errors import ConfigError
 
 URDF_DIR = Path(__file__).resolve().parents[2] / "urdf"
 

@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from sandbox.layout import Layout
+from sandbox.core.layout import Layout
 from sandbox.references.trajectories import Reference, Trajectory, build_trajectory
 
 # The reference row a controller receives each step, and the log's reference group: in this order.

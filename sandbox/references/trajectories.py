@@ -1,6 +1,6 @@
 """Payload references x0d(t), R0d(t) with analytic derivatives, vectorised over sample times.
 
-Frames follow `sandbox.conventions` (ENU, R body->world, Omega in the body frame with
+Frames follow `sandbox.core.conventions` (ENU, R body->world, Omega in the body frame with
 R_dot = R [Omega]_x, the paper's Eq. 1), so Omega0d and its derivative feed the geometric payload
 attitude controller (Lee 2018) without any conversion. Translation carries jerk as well, because the
 cascade's inner loops (cable directions, thrust) need one derivative more than the payload loop.
@@ -33,7 +33,7 @@ from sandbox.config.trajectory import (
     MinJerkConfig,
     TrajectoryConfig,
 )
-from sandbox.conventions import expm_so3, rotation_from_rpy
+from sandbox.core.conventions import expm_so3, rotation_from_rpy
 
 Arrays = tuple[np.ndarray, ...]
 

@@ -17,8 +17,8 @@ from matplotlib.figure import Figure
 
 from sandbox.api import make_runner
 from sandbox.config.load import load_scenario
-from sandbox.conventions import rpy_from_matrix
-from sandbox.log import read_log
+from sandbox.core.conventions import rpy_from_matrix
+from sandbox.run.log import read_log
 from sandbox.report import style
 
 COLORS = style.CONTROLLER_COLORS

@@ -18,8 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
-from sandbox.errors import ConfigError
-from sandbox.log import read_log
+from sandbox.core.errors import ConfigError
+from sandbox.run.log import read_log
 
 _COLUMN = re.compile(r"^(?P<name>[^\[\]]+)(?P<index>(\[\d+\])*)$")
 

@@ -13,9 +13,9 @@ import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
-from sandbox.errors import ConfigError
-from sandbox.log import read_log
-from sandbox.metrics import attitude_error_deg, position_error_m
+from sandbox.core.errors import ConfigError
+from sandbox.run.log import read_log
+from sandbox.run.metrics import attitude_error_deg, position_error_m
 from sandbox.plant.urdf_params import read_quadrotor, resolve_urdf
 from sandbox.report import style
 

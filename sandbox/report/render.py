@@ -24,8 +24,8 @@ from pathlib import Path
 
 import numpy as np
 
-from sandbox.errors import ConfigError
-from sandbox.log import read_log
+from sandbox.core.errors import ConfigError
+from sandbox.run.log import read_log
 from sandbox.report import geometry as geo
 from sandbox.report.export import require_run_dir
 
@@ -92,7 +92,7 @@ class FrameDrawer:
         from matplotlib.ticker import MaxNLocator
         from mpl_toolkits.mplot3d.art3d import Line3DCollection, Poly3DCollection
 
-        from sandbox.build import attachment_points
+        from sandbox.run.assembly import attachment_points
         from sandbox.config.load import load_scenario
 
         try:

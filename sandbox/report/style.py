@@ -20,7 +20,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from sandbox.errors import ConfigError
+from sandbox.core.errors import ConfigError
 
 if TYPE_CHECKING:  # matplotlib takes about 0.4 s to import: `figure` imports it, parse_formats need not
     from matplotlib.figure import Figure

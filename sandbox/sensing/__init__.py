@@ -1,7 +1,7 @@
 """Sensors: what the estimator gets to see of the plant's true state (the `sensing:` section).
 
 `Sensors.measure(k, truth)` is called once per control step k with the true state row (numpy,
-`sandbox.state.state_layout(n)`) and returns that step's `sandbox.measurements.Measurements`:
+`sandbox.core.state.state_layout(n)`) and returns that step's `sandbox.core.measurements.Measurements`:
 the motion-capture sample delivered at this step (if any), the gyros' latest readings and, with
 `mocap_imu`, the accelerometers'. Models and equations: sandbox/sensing/mocap.py, gyro.py,
 accel.py and docs/sensing-and-estimation.md.
@@ -16,8 +16,8 @@ import math
 import numpy as np
 
 from sandbox.config.sensing import SensingConfig
-from sandbox.layout import Layout
-from sandbox.measurements import Measurements
+from sandbox.core.layout import Layout
+from sandbox.core.measurements import Measurements
 from sandbox.sensing.accel import Accelerometer
 from sandbox.sensing.gyro import Gyroscope
 from sandbox.sensing.mocap import MotionCapture

@@ -18,8 +18,8 @@ import math
 
 import numpy as np
 
-from sandbox.layout import Layout
-from sandbox.measurements import AccelSample
+from sandbox.core.layout import Layout
+from sandbox.core.measurements import AccelSample
 from sandbox.sensing.indices import body_indices
 from sandbox.sensing.kernels import accel_reading
 from sandbox.sensing.seeding import ACCELEROMETER_ID, sensor_rng

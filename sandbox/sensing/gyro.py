@@ -19,8 +19,8 @@ import math
 
 import numpy as np
 
-from sandbox.layout import Layout
-from sandbox.measurements import GyroSample
+from sandbox.core.layout import Layout
+from sandbox.core.measurements import GyroSample
 from sandbox.sensing.indices import body_indices, field_indices
 from sandbox.sensing.kernels import gyro_reading
 from sandbox.sensing.seeding import GYRO_ID, sensor_rng
@@ -34,7 +34,7 @@ class Gyroscope:
                  on_payload: bool = False):
         if control_hz % rate_hz:
             raise ValueError(f"gyro rate {rate_hz} Hz must divide the control rate {control_hz} Hz")
-        # with the payload's rates first, as the bodies of sandbox.measurements are ordered
+        # with the payload's rates first, as the bodies of sandbox.core.measurements are ordered
         self._omega_idx = body_indices(layout, "Omega0", "Omega") if on_payload else field_indices(layout, "Omega")
         n = self._omega_idx.shape[0]
         self.dt = 1.0 / control_hz

@@ -1,4 +1,4 @@
-"""Where each body's quantities sit in the flat state row (sandbox.state.state_layout), payload
+"""Where each body's quantities sit in the flat state row (sandbox.core.state.state_layout), payload
 first: the index arrays the sensors' kernels gather the truth with, so that one `take` reads every
 body at once."""
 
@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from sandbox.layout import Layout
+from sandbox.core.layout import Layout
 
 
 def field_indices(layout: Layout, name: str) -> np.ndarray:

@@ -1,6 +1,6 @@
 """Motion capture of every body's pose: rate, white noise, latency, dropouts.
 
-Body 0 is the payload, body 1 + i quadrotor i (sandbox.measurements). At every `every`-th control
+Body 0 is the payload, body 1 + i quadrotor i (sandbox.core.measurements). At every `every`-th control
 step k a sample is taken from the true state:
 
     p_meas = p + sigma_p n_p,          n_p ~ N(0, I_3)     (world frame)
@@ -18,9 +18,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from sandbox.conventions import expm_so3
-from sandbox.layout import Layout
-from sandbox.measurements import MocapSample
+from sandbox.core.conventions import expm_so3
+from sandbox.core.layout import Layout
+from sandbox.core.measurements import MocapSample
 from sandbox.sensing.indices import body_indices
 from sandbox.sensing.kernels import mocap_sample
 from sandbox.sensing.seeding import MOCAP_ID, sensor_rng

@@ -10,7 +10,7 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from multiprocessing import get_context
 from pathlib import Path
 
-from sandbox.errors import ConfigError
+from sandbox.core.errors import ConfigError
 from sandbox.sweep.results import ResultsTable, make_row, read_run_ids
 from sandbox.sweep.spec import Sweep
 from sandbox.sweep.worker import run_one

@@ -21,7 +21,7 @@ import msgspec
 import numpy as np
 
 from sandbox.config.load import convert, load_scenario, read_yaml_mapping
-from sandbox.errors import ConfigError
+from sandbox.core.errors import ConfigError
 
 REPO = Path(__file__).resolve().parents[2]
 

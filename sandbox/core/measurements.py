@@ -2,7 +2,7 @@
 
 Sensing (`sandbox.sensing`) fills these; estimation (`sandbox.estimation`) reads them; neither
 package imports the other. Arrays are numpy float64 in SI units and the frames of
-`sandbox.conventions`. Bodies are numbered payload first: body 0 is the payload, body 1 + i is
+`sandbox.core.conventions`. Bodies are numbered payload first: body 0 is the payload, body 1 + i is
 quadrotor i.
 
 The arrays belong to the sensors and are overwritten at a later step: read them (or copy them)

@@ -1,7 +1,7 @@
 """The run log: one row per logged control step, kept in chunks of bounded memory, written as a
 deterministic NPZ file.
 
-Channels (K logged steps, n quadrotors; frames as in sandbox.conventions) are listed in
+Channels (K logged steps, n quadrotors; frames as in sandbox.core.conventions) are listed in
 docs/log-format.md. The file holds no wall-clock data and is written with fixed zip timestamps, so
 the same scenario and seed give a byte-identical `log.npz` (its SHA-256 is a regression check).
 
@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from sandbox.layout import Layout
+from sandbox.core.layout import Layout
 
 LOG_FORMAT_VERSION = 2
 _FIXED_ZIP_TIME = (1980, 1, 1, 0, 0, 0)

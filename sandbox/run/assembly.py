@@ -15,7 +15,7 @@ from sandbox.config.scenario import Scenario
 from sandbox.control.allocation import allocate_nominal, nominal_matrices
 from sandbox.control.geometric import ControllerModel
 from sandbox.control.registry import build_controller
-from sandbox.conventions import E3, STANDARD_GRAVITY, cross
+from sandbox.core.conventions import E3, STANDARD_GRAVITY, cross
 from sandbox.disturbances import build_disturbances
 from sandbox.plant.spec import InitialState, PlantSpec
 from sandbox.plant.urdf_params import QuadrotorParams, read_quadrotor, resolve_urdf
@@ -64,7 +64,7 @@ def equilibrium(s: Scenario, quad: QuadrotorParams, rho: np.ndarray, x0: np.ndar
 
 @dataclass
 class Assembly:
-    """The stages of one run (sandbox/stages.py). None marks an ideal stage the runner skips."""
+    """The stages of one run (sandbox/core/protocols.py). None marks an ideal stage the runner skips."""
 
     scenario: Scenario
     plant: object
@@ -151,7 +151,7 @@ def assemble(s: Scenario) -> Assembly:
     if s.sensing.model != "ideal":
         from sandbox.estimation import build_estimator
         from sandbox.sensing import build_sensors
-        from sandbox.state import state_layout
+        from sandbox.core.state import state_layout
 
         layout = state_layout(s.quadrotors.count)
         sensors = build_sensors(s.sensing, layout, s.rates.control_hz, s.seed, s.plant.gravity_mps2)

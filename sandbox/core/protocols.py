@@ -4,12 +4,12 @@
 
 References, disturbances and wind are pure functions of time (and position) sampled by the runner
 (sandbox/references, sandbox/disturbances, sandbox/aero). Every stage has an ideal implementation;
-the runner (sandbox/runner.py) is the only loop that advances time, and it skips an ideal stage
+the runner (sandbox/run/runner.py) is the only loop that advances time, and it skips an ideal stage
 entirely rather than calling a pass-through. Stages meet only through these protocols and the
-arrays of sandbox/state.py: no stage imports another stage's package.
+arrays of sandbox/core/state.py: no stage imports another stage's package.
 
-Arrays are float64 numpy arrays in SI units and the frames of sandbox/conventions.py. A state row
-is `sandbox.state.state_layout(n)`; a reference row is `sandbox.references.REFERENCE_LAYOUT`.
+Arrays are float64 numpy arrays in SI units and the frames of sandbox/core/conventions.py. A state row
+is `sandbox.core.state.state_layout(n)`; a reference row is `sandbox.references.REFERENCE_LAYOUT`.
 """
 
 from __future__ import annotations
@@ -19,8 +19,8 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 
 from sandbox.control.tunables import TunableSet
-from sandbox.layout import Layout
-from sandbox.state import Command
+from sandbox.core.layout import Layout
+from sandbox.core.state import Command
 
 
 @runtime_checkable

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from sandbox.conventions import rotation_angle
+from sandbox.core.conventions import rotation_angle
 
 
 def attitude_error_deg(channels: dict[str, np.ndarray]) -> np.ndarray:

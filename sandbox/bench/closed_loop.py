@@ -4,7 +4,7 @@ Both figures come from the same world (the default 3-quadrotor circle scenario, 
 500 Hz control, logging on), so their ratio is meaningful on any machine: bare physics steps the
 plant with a held wrench applied before every physics step and runs no controller. Beside them run
 three reference layers that each leave something out (the API floor, the core loop, the compiled
-loop: sandbox/bench_layers.py), so the gap can be read part by part. All are timed in alternating
+loop: sandbox/bench/layers.py), so the gap can be read part by part. All are timed in alternating
 chunks of control steps within one pass, so a load that comes and goes on a shared machine slows
 them alike and the ratios stay put; docs/performance.md reads the figures.
 """
@@ -17,11 +17,11 @@ from pathlib import Path
 import numpy as np
 
 from sandbox.api import make_runner
-from sandbox.bench_layers import CompiledLoop, api_floor, core_loop
+from sandbox.bench.layers import CompiledLoop, api_floor, core_loop
 from sandbox.references import reference_rows
-from sandbox.runner import BLOCK_STEPS
+from sandbox.run.runner import BLOCK_STEPS
 
-DEFAULT_SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "circle.yaml"
+DEFAULT_SCENARIO = Path(__file__).resolve().parents[2] / "scenarios" / "circle.yaml"
 RATES = {"rates.physics_hz": 1000, "rates.control_hz": 500}
 
 
@@ -32,13 +32,13 @@ SECTION_NOTES = {"physics": "plant.step: wrench re-applied + stepSimulation, per
                  "logging": "disturbance row, actuator, body wrenches, plant.apply, divergence check, log row"}
 
 
-LAYERS = ("api_floor", "core_loop", "compiled_loop")  # sandbox/bench_layers.py
+LAYERS = ("api_floor", "core_loop", "compiled_loop")  # sandbox/bench/layers.py
 CHUNK_STEPS = 250  # control steps of one, then of the other, in turn
 
 
 def measure(duration: float, chunk: int = CHUNK_STEPS) -> dict:
     """One pass: the closed loop, bare physics and the three reference layers of the same world
-    (sandbox/bench_layers.py), `duration` simulated seconds each, timed in alternating chunks of
+    (sandbox/bench/layers.py), `duration` simulated seconds each, timed in alternating chunks of
     `chunk` control steps."""
     loop_runner, bare_runner, floor_runner, core_runner, compiled_runner = (
         make_runner(DEFAULT_SCENARIO, duration=duration, overrides=RATES) for _ in range(5))

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 
-from sandbox.jit import jit
+from sandbox.core.jit import jit
 
 # divergence codes (Runner words the reason)
 OK, NON_FINITE, POSITION, ATTITUDE, TILT = 0, 1, 2, 3, 4

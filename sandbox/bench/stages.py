@@ -1,6 +1,6 @@
 """Cost per control-step call of the actuation and aerodynamics stages, on their own.
 
-    python -m sandbox.stage_bench [--quads N] [--calls K]
+    python -m sandbox.bench.stages [--quads N] [--calls K]
 
 Each figure is the best of five runs of K calls (the machine is shared; the best run is the one
 least disturbed), in microseconds per call, compiled kernels warm.
@@ -31,7 +31,7 @@ def best_us(call, calls: int) -> float:
 
 
 def main(argv=None) -> None:
-    parser = argparse.ArgumentParser(prog="python -m sandbox.stage_bench")
+    parser = argparse.ArgumentParser(prog="python -m sandbox.bench.stages")
     parser.add_argument("--quads", type=int, default=3)
     parser.add_argument("--calls", type=int, default=20000)
     args = parser.parse_args(argv)

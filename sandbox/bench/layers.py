@@ -13,7 +13,7 @@ same world that each leave something out, so that the ratio's gap can be read pa
   measures the same work; what it saves is the runner's Python between the stages' kernels.
 
 Each layer is a function of no arguments that runs one control step; the bench times them in
-alternating chunks with the closed loop (sandbox/bench.py).
+alternating chunks with the closed loop (sandbox/bench/closed_loop.py).
 """
 
 from __future__ import annotations
@@ -24,17 +24,17 @@ from sandbox.actuation.actuators import WrenchActuator
 from sandbox.actuation.kernels import wrench_step
 from sandbox.config.scenario import log_every
 from sandbox.control.geometric import GeometricController, control_step
-from sandbox.jit import jit
-from sandbox.log import RunLog
-from sandbox.metrics import MetricsAccumulator
+from sandbox.core.jit import jit
+from sandbox.run.log import RunLog
+from sandbox.run.metrics import MetricsAccumulator
 from sandbox.plant.inputs import plant_wrenches, scaled_disturbances
 from sandbox.plant.pybullet_plant import PyBulletPlant
 from sandbox.plant.quiet import quiet_native_stdout
 from sandbox.plant.readout import fill_state
 from sandbox.references import reference_rows
-from sandbox.runner import BLOCK_STEPS, Runner
-from sandbox.runner_kernels import divergence, write_row
-from sandbox.state import state_views
+from sandbox.run.runner import BLOCK_STEPS, Runner
+from sandbox.run.kernels import divergence, write_row
+from sandbox.core.state import state_views
 
 with quiet_native_stdout():
     import pybullet as pb

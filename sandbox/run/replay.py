@@ -20,13 +20,13 @@ from pathlib import Path
 import numpy as np
 
 from sandbox.config.load import load_scenario
-from sandbox.errors import ConfigError
-from sandbox.log import read_log
+from sandbox.core.errors import ConfigError
+from sandbox.run.log import read_log
 
 
 @dataclass
 class Replay:
-    runner: object  # the sandbox.runner.Runner that ran the replay (its plant closed)
+    runner: object  # the sandbox.run.runner.Runner that ran the replay (its plant closed)
     saved_rows: int
     channels: int
     t_first: float

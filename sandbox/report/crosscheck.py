@@ -21,11 +21,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sandbox.build import assemble
+from sandbox.run.assembly import assemble
 from sandbox.config.load import load_scenario
-from sandbox.conventions import rotation_angle
+from sandbox.core.conventions import rotation_angle
 from sandbox.control.open_loop import ScheduledCommand
-from sandbox.runner import Runner
+from sandbox.run.runner import Runner
 
 THRUST_SWING = 0.10  # fraction of the rest thrust
 MOMENT_SWING_NM = (0.02, 0.02, 0.01)  # body-moment amplitude per axis

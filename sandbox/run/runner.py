@@ -1,15 +1,15 @@
 """The fixed-rate loop: the one place where simulated time advances.
 
-Each control step runs the stages of sandbox/stages.py once, in this order:
+Each control step runs the stages of sandbox/core/protocols.py once, in this order:
 truth (the plant's read-out) -> sensors -> estimator -> controller -> command delay -> actuators
 -> plant inputs (actuator wrench plus disturbances) -> divergence check -> log row, then the plant
 advances physics_hz / control_hz physics steps holding those inputs. Ideal sensing, estimation and
-delay are not called at all: the pipeline is assembled once (sandbox/build.py), so the ideal path
+delay are not called at all: the pipeline is assembled once (sandbox/run/assembly.py), so the ideal path
 pays nothing for the stages it does not use.
 
 References and disturbances are pure functions of time, sampled a block of steps at a time as
 numpy arrays; a step takes its rows by index. The arithmetic of every stage is compiled
-(sandbox/jit.py); what runs in Python per step is the PyBullet calls and the glue between kernels
+(sandbox/core/jit.py); what runs in Python per step is the PyBullet calls and the glue between kernels
 (docs/performance.md has the split).
 """
 
@@ -24,16 +24,16 @@ from pathlib import Path
 import msgspec
 import numpy as np
 
-from sandbox.build import Assembly
+from sandbox.run.assembly import Assembly
 from sandbox.config.scenario import log_every
-from sandbox.errors import ConfigError
-from sandbox.layout import Layout
-from sandbox.log import RunLog
-from sandbox.metrics import MetricsAccumulator
+from sandbox.core.errors import ConfigError
+from sandbox.core.layout import Layout
+from sandbox.run.log import RunLog
+from sandbox.run.metrics import MetricsAccumulator
 from sandbox.plant.inputs import payload_wrench, plant_wrenches, scaled_disturbances
 from sandbox.references import REFERENCE_LAYOUT, reference_rows
-from sandbox.runner_kernels import ATTITUDE, NON_FINITE, POSITION, TILT, divergence, write_row
-from sandbox.state import state_layout, state_views
+from sandbox.run.kernels import ATTITUDE, NON_FINITE, POSITION, TILT, divergence, write_row
+from sandbox.core.state import state_layout, state_views
 
 BLOCK_STEPS = 1000
 

@@ -24,7 +24,7 @@ from pathlib import Path
 import numba
 from numba import njit
 
-PACKAGE = Path(__file__).resolve().parent
+PACKAGE = Path(__file__).resolve().parents[1]  # sandbox/
 
 
 def source_hash() -> str:

@@ -2,7 +2,7 @@
 
 The plant's read-out, the controller's telemetry and the references are each one flat row per
 control step, built as a Python list and logged with one `struct` pack per step for all groups
-together (sandbox.log), since on small arrays the count of numpy calls, not their size, is the
+together (sandbox.run.log), since on small arrays the count of numpy calls, not their size, is the
 cost. `Layout` gives every part of the row its name and shape, for the controller, the log and the
 metrics alike.
 """

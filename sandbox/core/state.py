@@ -3,7 +3,7 @@
 
 Stages exchange this row as a numpy array; `state_views` (compiled) and `Layout.view` (Python) give
 named views of it, stacked over the n quadrotors as (n, 3) vectors and (n, 3, 3) rotations.
-Conventions are those of `sandbox.conventions` (ENU, R body->world, Omega in the body frame, q_i
+Conventions are those of `sandbox.core.conventions` (ENU, R body->world, Omega in the body frame, q_i
 from quadrotor i to its attachment point).
 """
 
@@ -13,8 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sandbox.jit import jit
-from sandbox.layout import Layout
+from sandbox.core.jit import jit
+from sandbox.core.layout import Layout
 
 
 def state_layout(n: int) -> Layout:

@@ -21,7 +21,7 @@ from sandbox.envs.cable_transport import CableTransportEnv
 SCENARIO = "circle.yaml"
 
 
-CHUNK = 250  # control steps of one, then of the other, in turn (as sandbox/bench.py times its pair)
+CHUNK = 250  # control steps of one, then of the other, in turn (as sandbox/bench/closed_loop.py times its pair)
 
 
 def _make(duration: float):
