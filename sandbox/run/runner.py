@@ -149,6 +149,23 @@ class Runner:
         self._stop_reason = None  # set when a cable broke and on_break is "stop"
 
     @property
+    def scenario(self):
+        """The validated scenario this run was built from."""
+        return self.a.scenario
+
+    @property
+    def plant(self):
+        return self.a.plant
+
+    @property
+    def controller(self):
+        return self.a.controller
+
+    def close(self) -> None:
+        """Release the plant (PyBullet's physics client); the log and the result stay readable."""
+        self.a.plant.close()
+
+    @property
     def t(self) -> float:
         return self.k * self.control_dt
 
