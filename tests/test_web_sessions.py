@@ -114,7 +114,7 @@ def test_side_by_side_runs_are_their_solo_runs_on_the_same_seed(tmp_path):
     assert [e["kind"] for e in events["adaptive_neuro"]] == ["speed", "payload_mass", "tunable"]
     for name in ("baseline", "adaptive_neuro"):
         solo = make_runner(GROUP_B, name, duration=3600, log_keep_s=120.0)
-        solo.schedule(events[name])
+        solo.schedule_events(events[name])
         for _ in range(300):
             assert solo.step()
         solo.a.plant.close()

@@ -27,10 +27,11 @@ from sandbox.actuation.layout import ROTOR_COUNT, RotorLayout
 from sandbox.actuation.mixer import allocation_matrix, mix, mixer_matrix
 from sandbox.config.actuation import RotorConfig
 from sandbox.core.errors import ConfigError
+from sandbox.core.tunables import Tunable, TunableSet
 
 
 class WrenchActuator:
-    """Today's ideal actuator: the command, clipped to the URDF's limits, for every physics step."""
+    """The ideal actuator: the command, clipped to the URDF's limits, for every physics step."""
 
     model = "wrench"
     rotor_speeds = None
@@ -43,6 +44,7 @@ class WrenchActuator:
         self.applied = np.zeros((n, 4))
         self.reduced = np.zeros((n, 3), dtype=np.bool_)
         self._args = (self.thrust_min, self.thrust_max, self.moment_max, self.table, self.applied, self.reduced)
+        self.tunables = motor_tunables(None)
 
     def reset(self, thrust, moment) -> None:
         self.step(thrust, moment)
@@ -94,6 +96,7 @@ class RotorActuator:
         # Everything after (f, M), bound once: attribute look-ups cost more than the kernel's work.
         self._args = (self.rotor_speeds, self.A, self.B, self.u_lo, self.u_hi, self.tilt_first, self.motor,
                       self.table, self.commanded_speeds, self.reduced, self.rotor_limit, self.applied)
+        self.tunables = motor_tunables(self)
 
     def reset(self, thrust, moment) -> None:
         """Rotors at the steady speeds of this command; `applied` is what they then give."""
@@ -142,6 +145,27 @@ class RotorActuator:
         """Largest roll moment at zero yaw: one side's rotor at top speed, the opposite one at the
         bottom (k_f (u_hi - u_lo) times the hub's distance from the roll axis, for the plus layout)."""
         return float(np.max(np.abs(self.A[1])) * (self.u_hi - self.u_lo))
+
+
+MOTOR_TAU_RANGE_S = (0.0, 10.0)  # open below: the config's range of actuation.rotors.time_constant_*_s
+
+
+def motor_tunables(rotors: RotorActuator | None) -> TunableSet:
+    """The motors' time constants (s): spin-up, spin-down, and both at once (`motor_tau`). For the
+    `wrench` actuator (rotors None) they are listed as not applying, with the reason."""
+    def tau(name: str, label: str, what: str, get, up: bool, down: bool) -> Tunable:
+        def write(v: float) -> None:
+            assert rotors is not None
+            rotors.set_time_constants(v if up else None, v if down else None)
+        return Tunable(name, label, f"the motors' first-order time constant, {what}", *MOTOR_TAU_RANGE_S, log=True,
+                       unit="s", low_open=True, slider=(1e-3, 0.5), applies=rotors is not None,
+                       absent="this scenario has no motors (actuation.model: wrench)",
+                       getter=get if rotors is not None else (lambda: math.nan), setter=write)
+    up = (lambda: rotors.time_constant_up) if rotors is not None else None
+    down = (lambda: rotors.time_constant_down) if rotors is not None else None
+    return TunableSet([tau("motor_tau", "motor tau", "spin-up and spin-down alike", up, True, True),
+                       tau("motor_tau_up", "motor tau up", "spin-up", up, True, False),
+                       tau("motor_tau_down", "motor tau down", "spin-down", down, False, True)])
 
 
 def _number(value) -> float:

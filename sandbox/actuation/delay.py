@@ -7,9 +7,12 @@ from __future__ import annotations
 import numpy as np
 
 from sandbox.core.state import Command
+from sandbox.core.tunables import NO_TUNABLES
 
 
 class CommandDelay:
+    tunables = NO_TUNABLES  # the delay is a whole number of steps, fixed by the ring buffer's size
+
     def __init__(self, steps: int, rest_thrust: np.ndarray, rest_moment: np.ndarray):
         self.steps = int(steps)
         n = len(rest_thrust)

@@ -15,6 +15,7 @@ import numpy as np
 from sandbox.aero import drag
 from sandbox.aero.wind import MAX_FREQUENCY_HZ, WindField
 from sandbox.config.aero import AerodynamicsConfig, WindConfig
+from sandbox.core.tunables import Tunable, TunableSet
 
 __all__ = ["Aerodynamics", "WindField", "build_aerodynamics", "wind_is_still"]
 
@@ -55,6 +56,7 @@ class Aerodynamics:
         self.quad_wrench, self.payload_wrench = self._wrench[:n], self._wrench[n]
         self.wind, self.air = self._air[0], self._air[1]
         self._equal_split = np.zeros((n, 4))
+        self.tunables = wind_tunables(wind)
         w = wind
         self._args = (w.frame, w.speed, w.gusts, w.lines, self.coefficients, self.hubs, self._wrench, self._air)
 
@@ -70,6 +72,19 @@ class Aerodynamics:
             rotor_speeds = self._equal_split
         drag.aero_step(t, x, v, R, Omega, x0, v0, R0, thrust, rotor_speeds, *self._args)
         return self.quad_wrench, self.payload_wrench
+
+
+def wind_tunables(wind: WindField) -> TunableSet:
+    """The wind's live doors: the mean's speed and the turbulence's W20 (sandbox/aero/wind.py)."""
+    return TunableSet([
+        Tunable("wind_speed", "mean wind", "the mean wind's speed along its direction in the scenario (+x if "
+                "none)", 0.0, 1e3, unit="m/s", slider=(0.0, 15.0), getter=lambda: wind.mean_speed,
+                setter=wind.set_mean_speed),
+        Tunable("turbulence_w20", "turbulence W20", "Dryden (MIL-F-8785C): the wind at 20 ft that sets sigma_w = "
+                "0.1 W20; light 7.7, moderate 15.4, severe 23.2 m/s", 0.0, 100.0, unit="m/s", slider=(0.0, 30.0),
+                applies=wind.w20_built > 0.0, absent="this scenario has no turbulence (wind.turbulence.intensity: "
+                "none)", getter=lambda: wind.w20, setter=wind.set_turbulence_w20),
+    ])
 
 
 def build_aerodynamics(aero: AerodynamicsConfig, wind: WindConfig, *, seed: int, n: int, control_hz: float,

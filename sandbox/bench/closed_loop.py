@@ -19,7 +19,7 @@ import numpy as np
 from sandbox.api import make_runner
 from sandbox.bench.layers import CompiledLoop, api_floor, core_loop
 from sandbox.references import reference_rows
-from sandbox.run.runner import BLOCK_STEPS
+from sandbox.run.schedule import BLOCK_STEPS
 
 DEFAULT_SCENARIO = Path(__file__).resolve().parents[2] / "scenarios" / "circle.yaml"
 RATES = {"rates.physics_hz": 1000, "rates.control_hz": 500}

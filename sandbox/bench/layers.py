@@ -22,17 +22,14 @@ import numpy as np
 
 from sandbox.actuation.actuators import WrenchActuator
 from sandbox.actuation.kernels import wrench_step
-from sandbox.config.scenario import log_every
 from sandbox.control.geometric import GeometricController, control_step
 from sandbox.core.jit import jit
-from sandbox.run.log import RunLog
-from sandbox.run.metrics import MetricsAccumulator
 from sandbox.plant.inputs import plant_wrenches, scaled_disturbances
 from sandbox.plant.pybullet_plant import PyBulletPlant
 from sandbox.plant.quiet import quiet_native_stdout
 from sandbox.plant.readout import fill_state
-from sandbox.references import reference_rows
-from sandbox.run.runner import BLOCK_STEPS, Runner
+from sandbox.run.runner import Runner
+from sandbox.run.schedule import Schedule
 from sandbox.run.kernels import divergence, write_row
 from sandbox.core.state import state_views
 
@@ -65,12 +62,12 @@ def core_loop(runner: Runner):
     controller, and its thrust and moment held as they are. What the closed loop costs beyond this
     is the disturbances, the actuator, the divergence check, the log and the runner's glue."""
     plant, controller, substeps, dt = runner.a.plant, runner.a.controller, runner.substeps, runner.control_dt
-    rows = reference_rows(runner.a.trajectory, np.arange(runner.total_steps) * dt)
+    schedule = Schedule(runner.a.trajectory, None, dt)
     steps = iter(range(runner.total_steps))
 
     def one_step() -> None:
         k = next(steps)
-        command = controller.update(k * dt, plant.read(), rows[k])
+        command = controller.update(k * dt, plant.read(), schedule.reference(k))
         plant.hold(command.thrust, command.moment)
         plant.step(substeps)
 
@@ -130,16 +127,14 @@ class CompiledLoop:
         d = a.scenario.divergence
         self.limits = np.array([d.max_position_error_m, np.cos(np.deg2rad(d.max_attitude_error_deg)),
                                 np.cos(np.deg2rad(d.max_tilt_deg))], dtype=float)
-        self.metrics = MetricsAccumulator()
-        s = a.scenario  # the log as the runner keeps it: the scenario's rate and channels
-        select = None if s.log.channels is None else ["t"] + [c for c in s.log.channels if c != "t"]
-        self.log = RunLog(runner.layouts, select=select, every=log_every(s),
-                          observe=lambda rows: self.metrics.add(self.log.full_layout.unpack(rows)))
+        if runner.log is None:
+            raise ValueError("the compiled loop writes the runner's log: build the runner with log=True")
+        self.log, self.metrics = runner.log, runner.metrics  # the runner's own, which it then never steps
+        self.schedule = Schedule(a.trajectory, a.disturbances, runner.control_dt)
         self.controller_arguments = a.controller.kernel_arguments()
         act = a.actuator
         self.actuator_arguments = (act.thrust_min, act.thrust_max, act.moment_max, act.table, act.applied,
                                    act.reduced)
-        self.block_start = -1
         self.diverged = False
 
     def step(self) -> bool:
@@ -147,18 +142,13 @@ class CompiledLoop:
         if self.diverged or self.k >= self.total_steps:
             return False
         a, plant, k = self.a, self.a.plant, self.k
-        i = k - self.block_start
-        if self.block_start < 0 or i >= BLOCK_STEPS:  # the runner's blocks: the same samples
-            self.block_start, i = k, 0
-            times = (k + np.arange(BLOCK_STEPS)) * self.dt
-            self.ref_rows = reference_rows(a.trajectory, times)
-            self.dist_rows = np.ascontiguousarray(a.disturbances.sample_rows(times))
+        ref, push = self.schedule.at(k)  # the runner's samples
         raw = plant.read_raw()
-        ref, log = self.ref_rows[i], self.log
+        log = self.log
         parts = (self.state, ref, a.controller.telemetry, self.thrust, self.moment.reshape(-1), self.mass,
                  self.dist_row, plant.taut, plant.broken, self.tunables)
         code, _, _ = compiled_step(raw, self.rho, self.length, plant.broken, self.state, ref,
-                                   *self.controller_arguments, self.dist_rows[i], a.disturbances.scales,
+                                   *self.controller_arguments, push, a.disturbances.scales,
                                    self.dist_row, *self.actuator_arguments, self.quad_aero, self.payload_aero,
                                    self.wrench, self.thrust, self.moment, self.limits, log.table, log.slot(),
                                    k * self.dt, parts)

@@ -29,7 +29,7 @@ from sandbox.core.jit import jit
 from sandbox.control.linalg import cross, mat_t_vec
 from sandbox.control.lyapunov import solve_lyapunov, translational_lambda
 from sandbox.control.rbf import default_centers, default_widths, ring_centers, ring_for_gain
-from sandbox.control.tunables import Tunable, TunableSet
+from sandbox.core.tunables import Tunable, TunableSet
 from sandbox.core.layout import Layout
 from sandbox.core.state import Command, state_views, tension_view
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from sandbox.control.tunables import TunableSet
+from sandbox.core.tunables import TunableSet
 from sandbox.core.layout import Layout
 from sandbox.core.state import Command
 

@@ -34,6 +34,7 @@ from sandbox.config.disturbance import (
 )
 from sandbox.disturbances.expression import compile_expression
 from sandbox.core.errors import ConfigError
+from sandbox.core.tunables import Tunable, TunableSet
 
 NOISE_SINUSOIDS = 32  # K; enough for a noise-like signal, cheap enough for 1000-step blocks
 
@@ -86,6 +87,10 @@ class DisturbanceSource:
         self.base_scale = float(scale)
         self.factors = {name: 1.0 for name in CHANNELS}
         self.scales = np.full(len(CHANNELS), self.base_scale)
+        self.tunables = TunableSet([Tunable(
+            name, name.replace("_", " ") + " x", f"a live factor on the {name.replace('_', ' ')} disturbance, on top of "
+            "disturbances.scale", 0.0, np.inf, slider=(0.0, 3.0), getter=lambda name=name: self.factors[name],
+            setter=lambda v, name=name: self.set_scale(name, v)) for name in CHANNELS])
 
     def set_scale(self, channel: str, factor: float) -> None:
         """A live factor (>= 0) on one channel, on top of the scenario's `disturbances.scale`."""

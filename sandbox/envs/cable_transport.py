@@ -5,7 +5,7 @@ One env step holds the action for `action_repeat` control steps of the Runner. E
 new assembly of the scenario (plant, controller, sources), with the episode's seed as the
 scenario's `seed` and the `randomize:` draws as field overrides, so `sandbox run SCENARIO --seed S
 --set ...` replays it. The observation after a step is what the controller reads at the next
-control step (the estimate when sensing is on; stages.Lookahead keeps the run bit for bit the same),
+control step (the estimate when sensing is on; the runner's observe phase, read once, keeps the run bit for bit the same),
 followed by the reference of that step and, on request, the true cable tensions.
 
 An episode ends where the Runner ends: `terminated` when it diverges (the runner's divergence
@@ -29,16 +29,15 @@ from sandbox.core.conventions import STANDARD_GRAVITY
 from sandbox.envs.options import EnvOptions, parse_options
 from sandbox.envs.randomize import draw_overrides
 from sandbox.envs.reward import clip_action, step_costs
-from sandbox.envs.stages import ActionCommand, Lookahead, SharedRead, SpeedDrivenRotors
+from sandbox.envs.stages import ActionCommand, SpeedDrivenRotors
 from sandbox.core.errors import ConfigError
 from sandbox.core.layout import Layout
-from sandbox.references import REFERENCE_LAYOUT, reference_rows
+from sandbox.references import REFERENCE_LAYOUT
 from sandbox.run.runner import ExitStatus, Runner
 from sandbox.run.kernels import divergence
 from sandbox.core.state import state_layout
 
 SEEN_FIELDS = ("x0", "v0", "R0", "Omega0", "x", "v", "R", "Omega", "q", "omega")  # state_layout minus tension, stretch
-REF_BLOCK = 1000
 RESIDUAL_FRACTION = 0.25  # default residual scale: this fraction of the reference payload weight
 
 
@@ -126,11 +125,6 @@ class CableTransportEnv(gym.Env):
             a.controller = ActionCommand(self.n, speeds=mode == "rotors")
             if mode == "rotors":
                 a.actuator = SpeedDrivenRotors(a.actuator, a.controller.speeds)
-        self._shared = a.plant = SharedRead(a.plant)
-        self._lookahead = None
-        if a.sensors is not None:
-            self._lookahead = Lookahead(a.sensors, a.estimator)
-            a.sensors, a.estimator = self._lookahead.sensors, self._lookahead.estimator
         return a, drawn
 
     # ------------------------------------------------------------------ gymnasium API
@@ -145,9 +139,6 @@ class CableTransportEnv(gym.Env):
         a, self.randomized = self._assemble(seed)
         self.episode_seed = int(seed)
         self.runner = runner = Runner(a, log=self.options.record)
-        self._control_dt = runner.control_dt
-        self._trajectory = a.trajectory
-        self._ref_start = -1
         d = a.scenario.divergence
         self._limits = (float(d.max_position_error_m), float(np.cos(np.deg2rad(d.max_attitude_error_deg))),
                         float(np.cos(np.deg2rad(d.max_tilt_deg))))
@@ -156,7 +147,8 @@ class CableTransportEnv(gym.Env):
         self._cmd_moment = layout.view(a.controller.telemetry, "moment_cmd")
         self._stop_on_break = a.scenario.cables.on_break == "stop"
         self._ended = False
-        self._truth = truth = self._shared.peek()
+        runner.observe()  # the state and the estimate of step 0: the runner's first step reads them
+        self._truth = truth = runner.truth
         tension = state_layout(self.n).view(truth, "tension")
         self._tension_floor = self.options.reward.tension_floor_fraction * np.maximum(tension, 0.0)
         self._set_limits(a)
@@ -178,8 +170,8 @@ class CableTransportEnv(gym.Env):
             for _ in range(self.options.action_repeat):
                 if not runner.step():
                     break
-                truth = self._shared.peek()
-                k = runner.k
+                runner.observe()
+                truth, k = runner.truth, runner.k
                 if self._stop_on_break and runner.a.plant.events:
                     runner.step()  # the runner logs the state after the break, then stops
                     break
@@ -262,18 +254,14 @@ class CableTransportEnv(gym.Env):
         return out.reshape(-1).astype(np.float32)
 
     def _reference(self, k: int) -> np.ndarray:
-        """The reference row of step k, sampled in blocks as the runner samples it (the same values)."""
-        i = k - self._ref_start
-        if self._ref_start < 0 or not 0 <= i < REF_BLOCK:
-            self._ref_start, i = k, 0
-            self._ref_rows = reference_rows(self._trajectory, (k + np.arange(REF_BLOCK)) * self._control_dt)
-        return self._ref_rows[i]
+        """The reference row of step k: the runner's own schedule (the same samples)."""
+        return self.runner.schedule.reference(k)
 
     def _observe(self):
         runner = self.runner
         truth = self._truth
         k = runner.k
-        seen = truth if self._lookahead is None else self._lookahead.peek(k, truth)
+        seen = runner.observe()  # what the controller reads at step k, measured once
         obs = self._obs
         m = self._seen_size
         obs[:m] = seen[:m]

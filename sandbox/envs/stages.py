@@ -6,16 +6,16 @@ controller will read, while the Runner itself stays the one loop of every run.
   wrote into it, whatever the state (as sandbox/control/open_loop.py's schedule does).
 - `SpeedDrivenRotors`: the actuator of the `rotors` mode: the runner's `step(thrust, moment)`
   becomes `RotorActuator.step_speeds` of the agent's speeds (the mixer is skipped).
-- `Lookahead`: with sensors on, the estimate of step k is computed when the env needs it for the
-  observation (after step k - 1) and handed to the runner at step k instead of computing it again:
-  the same calls, in the same order, once each, so the run is bit for bit what it would be.
+
+The observation is the runner's own `observe()` phase (read once per step), so the env measures
+nothing twice and the run is bit for bit what `sandbox run` gives.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from sandbox.control.tunables import TunableSet
+from sandbox.core.tunables import TunableSet
 from sandbox.core.layout import Layout
 from sandbox.core.state import Command
 
@@ -41,104 +41,20 @@ class ActionCommand:
 
 
 class SpeedDrivenRotors:
-    """A RotorActuator whose control step runs the speeds in `speeds` (n, 4), ignoring (f, M)."""
+    """The actuator of the `rotors` mode: a RotorActuator whose control step runs the agent's
+    speeds (n, 4) rad/s (`RotorActuator.step_speeds`), ignoring the (f, M) the runner passes."""
+
+    model = "rotors"
 
     def __init__(self, rotors, speeds: np.ndarray):
         self.rotors = rotors
         self.speeds = speeds  # a view the env writes (ActionCommand.speeds)
+        self.applied, self.reduced = rotors.applied, rotors.reduced
+        self.rotor_speeds, self.rotor_limit = rotors.rotor_speeds, rotors.rotor_limit
+        self.tunables = rotors.tunables
+        self.limits, self.reset = rotors.limits, rotors.reset
+        self.speed_min, self.speed_max, self.A = rotors.speed_min, rotors.speed_max, rotors.A
+        self.commanded_speeds, self.layout = rotors.commanded_speeds, rotors.layout
 
     def step(self, thrust, moment) -> np.ndarray:
         return self.rotors.step_speeds(self.speeds)
-
-    def __getattr__(self, name):  # applied, rotor_speeds, rotor_limit, reduced, limits, A, ...
-        return getattr(self.__dict__["rotors"], name)
-
-
-class _Ahead:
-    """The measurement the runner asks for at the step whose estimate is already known."""
-
-
-class Lookahead:
-    """Wraps the sensors and the estimator (`sensors`, `estimator` go into the assembly)."""
-
-    def __init__(self, sensors, estimator):
-        self._sensors, self._estimator = sensors, estimator
-        self._k = -1
-        self._estimate = None
-        self._token = _Ahead()
-        self.sensors = _Sensors(self)
-        self.estimator = _Estimator(self)
-
-    def peek(self, k: int, truth: np.ndarray) -> np.ndarray:
-        """What the controller reads at step k (its truth row given): measured and estimated now, once."""
-        if k != self._k:
-            measurement = self._sensors.measure(k, truth)
-            self._estimate = np.array(self._estimator.estimate(truth, measurement))
-            self._k = k
-        return self._estimate
-
-
-class _Sensors:
-    def __init__(self, ahead: Lookahead):
-        self._ahead = ahead
-
-    def measure(self, k, truth):
-        ahead = self._ahead
-        return ahead._token if k == ahead._k else ahead._sensors.measure(k, truth)
-
-    def __getattr__(self, name):  # noise_scale (the runner's live event)
-        return getattr(self.__dict__["_ahead"]._sensors, name)
-
-    def __setattr__(self, name, value):
-        if name == "_ahead":
-            object.__setattr__(self, name, value)
-        else:
-            setattr(self._ahead._sensors, name, value)
-
-
-class _Estimator:
-    def __init__(self, ahead: Lookahead):
-        self._ahead = ahead
-
-    def estimate(self, truth, measurement):
-        ahead = self._ahead
-        if measurement is ahead._token:
-            return ahead._estimate
-        return ahead._estimator.estimate(truth, measurement)
-
-    def __getattr__(self, name):
-        return getattr(self.__dict__["_ahead"]._estimator, name)
-
-
-class SharedRead:
-    """Wraps the plant so the env's read of the state a step ended in is the runner's read at the
-    start of the next step: one PyBullet read-out per control step, into the plant's own row, as
-    without the env. `peek()` reads; the runner's next `read()` gets that row without reading again."""
-
-    def __init__(self, plant):
-        self.plant = plant
-        self._fresh = False
-
-    def peek(self) -> np.ndarray:
-        if not self._fresh:
-            self.plant.read()
-            self._fresh = True
-        return self.plant.truth
-
-    def read(self, out=None):
-        if self._fresh and out is None:
-            self._fresh = False
-            return self.plant.truth
-        self._fresh = False
-        return self.plant.read(out)
-
-    def step(self, count: int) -> None:
-        self._fresh = False
-        self.plant.step(count)
-
-    def set_payload_mass(self, mass, inertia_diag=None) -> None:
-        self._fresh = False  # the next read must see the new payload (the runner's live event)
-        self.plant.set_payload_mass(mass, inertia_diag)
-
-    def __getattr__(self, name):  # truth, taut, broken, events, apply, close, rest_thrust, ...
-        return getattr(self.__dict__["plant"], name)

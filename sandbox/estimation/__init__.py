@@ -18,10 +18,13 @@ from sandbox.config.sensing import SensingConfig
 from sandbox.estimation.filter import FilterParams, KinematicFilter
 from sandbox.core.layout import Layout
 from sandbox.core.measurements import Measurements
+from sandbox.core.tunables import NO_TUNABLES
 
 
 class IdealEstimator:
     """Passes the true state through: the sensors run, the controller still reads the truth."""
+
+    tunables = NO_TUNABLES
 
     def estimate(self, truth: np.ndarray, measurements: Measurements) -> np.ndarray:
         return truth

@@ -37,6 +37,7 @@ from sandbox.estimation.cable import cable_state
 from sandbox.estimation.tension import TensionObserver
 from sandbox.core.layout import Layout
 from sandbox.core.measurements import Measurements
+from sandbox.core.tunables import NO_TUNABLES
 
 FIELDS = ("x0", "v0", "R0", "Omega0", "x", "v", "R", "Omega", "q", "omega", "tension", "stretch")
 # The smallest gyro angle variance per step the filter assumes (rad^2): with a noiseless gyro and
@@ -105,6 +106,8 @@ class KinematicFilter:
     """estimate(truth, measurements) -> state row; `truth` is never read (the ideal estimator's
     argument, kept so both have one signature)."""
 
+    tunables = NO_TUNABLES  # the filter's noise model is fixed for a run (the estimation section)
+
     def __init__(self, layout: Layout, rho: np.ndarray, initial_state: np.ndarray, p: FilterParams):
         n = layout.slices["tension"][1][0]
         self.layout, self.p = layout, p
@@ -162,7 +165,8 @@ class KinematicFilter:
         if self.tension is not None:
             self.tension.observe_command(thrust)
 
-    def estimate(self, truth: np.ndarray, m: Measurements) -> np.ndarray:
+    def estimate(self, truth: np.ndarray, measurements: Measurements) -> np.ndarray:
+        m = measurements
         mocap = m.mocap
         if mocap.fresh and abs(mocap.stamp - (m.k - self.lag) * self.dt) > 0.5 * self.dt:
             raise ValueError(f"motion-capture sample stamped {mocap.stamp} s arrived at {m.t} s; the filter "

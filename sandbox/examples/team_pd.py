@@ -15,7 +15,7 @@ from typing import Annotated
 import msgspec
 import numpy as np
 
-from sandbox.control.tunables import Tunable, TunableSet
+from sandbox.core.tunables import Tunable, TunableSet
 from sandbox.core.layout import Layout
 from sandbox.core.state import Command, state_views
 

@@ -24,6 +24,7 @@ import numpy as np
 from sandbox.core.conventions import E3, cross
 from sandbox.plant.integrators import INTEGRATORS
 from sandbox.plant.lee_dynamics import Inputs, Model, dynamics
+from sandbox.plant.tunables import payload_tunables
 from sandbox.plant.spec import InitialState, PlantSpec
 from sandbox.core.state import StateView, state_layout, state_size
 
@@ -33,6 +34,7 @@ class AnalyticPlant:
 
     def __init__(self, spec: PlantSpec, initial: InitialState, integrator: str = "rk4"):
         self.spec = spec
+        self.tunables = payload_tunables(self)
         self.n = n = spec.rho.shape[0]
         self.dt = 1.0 / spec.physics_hz
         self.t = 0.0
@@ -138,10 +140,11 @@ class AnalyticPlant:
         R[:] = R @ (1.5 * np.eye(3) - 0.5 * (R.transpose(0, 2, 1) @ R))
 
     # ----------------------------------------------------------------- the plant interface
-    def apply(self, wrench: np.ndarray) -> None:
+    def apply(self, wrench: np.ndarray, cable_forces: np.ndarray | None = None) -> None:
         """Hold body-frame wrenches (n + 1, 6) = [force, moment] per body, the payload first, as the
         PyBullet plant does: the payload force acts at its own centre of mass. A (S, n + 1, 6) table
-        gives one wrench per physics step of the next `step` call (the last row is held after)."""
+        gives one wrench per physics step of the next `step` call (the last row is held after).
+        `cable_forces` is the payload-only plant's input; here the cables are simulated (ignored)."""
         if wrench.ndim == 3:
             self._table = np.array(wrench)
             wrench = self._table[0]

@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from sandbox.plant.quiet import quiet_native_stdout
+from sandbox.plant.tunables import payload_tunables
 from sandbox.plant.spec import InitialState, PlantSpec
 from sandbox.core.state import StateView, state_layout, state_size
 
@@ -28,6 +29,7 @@ class PayloadOnlyPlant:
 
     def __init__(self, spec: PlantSpec, initial: InitialState):
         self.spec = spec
+        self.tunables = payload_tunables(self)
         self.n = n = spec.rho.shape[0]
         self.dt = 1.0 / spec.physics_hz
         self.t = 0.0

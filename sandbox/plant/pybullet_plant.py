@@ -28,6 +28,7 @@ with quiet_native_stdout():  # importing pybullet prints its build time from C
 from sandbox.core.conventions import E3, quat_xyzw_from_matrix
 from sandbox.plant.cables import CableStatus, add_rod, add_slack
 from sandbox.plant.readout import BODY_FIELDS, fill_state
+from sandbox.plant.tunables import payload_tunables
 from sandbox.plant.spec import InitialState, PlantSpec
 from sandbox.core.state import StateView, state_size
 
@@ -40,6 +41,7 @@ class PyBulletPlant:
 
     def __init__(self, spec: PlantSpec, initial: InitialState):
         self.spec = spec
+        self.tunables = payload_tunables(self)
         self.n = spec.rho.shape[0]
         self.dt = 1.0 / spec.physics_hz
         self.quad = spec.quad
@@ -124,11 +126,12 @@ class PyBulletPlant:
                           physicsClientId=self.client)
 
     # ----------------------------------------------------------------- actuation
-    def apply(self, wrench: np.ndarray) -> None:
+    def apply(self, wrench: np.ndarray, cable_forces: np.ndarray | None = None) -> None:
         """Hold body-frame wrenches until the next call: `wrench` (n + 1, 6) = [force, moment] per body,
         the payload first, each applied at its centre of mass in its own frame (so the wrench does not
         depend on where the body moves within the control step). A (S, n + 1, 6) table gives one such
-        wrench per physics step of the next `step` call (motor dynamics); the last row is held after."""
+        wrench per physics step of the next `step` call (motor dynamics); the last row is held after.
+        `cable_forces` is the payload-only plant's input; here the cables are simulated (ignored)."""
         if wrench.ndim == 3:
             self._table = [[(body, row[0:3], row[3:6]) for body, row in zip(self.bodies, rows)]
                            for rows in wrench.tolist()]

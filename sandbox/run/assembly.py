@@ -16,6 +16,8 @@ from sandbox.control.allocation import allocate_nominal, nominal_matrices
 from sandbox.control.geometric import ControllerModel
 from sandbox.control.registry import build_controller
 from sandbox.core.conventions import E3, STANDARD_GRAVITY, cross
+from sandbox.core.protocols import (Actuators, Aerodynamics, CommandDelay, Controller, Disturbances, Estimator, Plant,
+                                     Reference, Sensors)
 from sandbox.disturbances import build_disturbances
 from sandbox.plant.spec import InitialState, PlantSpec
 from sandbox.plant.urdf_params import QuadrotorParams, read_quadrotor, resolve_urdf
@@ -67,18 +69,18 @@ class Assembly:
     """The stages of one run (sandbox/core/protocols.py). None marks an ideal stage the runner skips."""
 
     scenario: Scenario
-    plant: object
-    controller: object
-    trajectory: object
-    disturbances: object
+    plant: Plant
+    controller: Controller
+    trajectory: Reference
+    disturbances: Disturbances
     quad: QuadrotorParams
     rho: np.ndarray
     cable_length: np.ndarray
-    actuator: object = None  # sandbox.actuation: wrench (ideal) or rotors
-    aerodynamics: object = None  # sandbox.aero: drag and wind on the bodies; None in still air, no drag
-    sensors: object = None  # sandbox.sensing; None: the controller reads the truth
-    estimator: object = None  # sandbox.estimation; None with no sensors
-    delay: object = None  # sandbox.actuation.delay; None: no command delay
+    actuator: Actuators  # sandbox.actuation: wrench (ideal) or rotors
+    aerodynamics: Aerodynamics | None = None  # sandbox.aero: drag and wind on the bodies; None in still air
+    sensors: Sensors | None = None  # sandbox.sensing; None: the controller reads the truth
+    estimator: Estimator | None = None  # sandbox.estimation; None with no sensors
+    delay: CommandDelay | None = None  # sandbox.actuation.delay; None: no command delay
 
 
 def build_plant(s: Scenario, quad: QuadrotorParams, rho, lengths, x0, R0):

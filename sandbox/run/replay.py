@@ -83,7 +83,7 @@ def replay_events(run_dir: str | Path, progress=None) -> Replay:
         raise ConfigError("--replay-events", f"the saved scenario is not one this version can read ({exc})") from None
     events = list(meta.get("events", []))
     runner = make_runner(scenario, log_keep_s=meta.get("log_keep_s"))
-    runner.schedule(events)
+    runner.schedule_events(events)
     dt = runner.control_dt
     last_step = int(round(float(saved["t"][-1]) / dt))
     try:

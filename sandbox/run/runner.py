@@ -1,78 +1,55 @@
 """The fixed-rate loop: the one place where simulated time advances.
 
-Each control step runs the stages of sandbox/core/protocols.py once, in this order:
-truth (the plant's read-out) -> sensors -> estimator -> controller -> command delay -> actuators
--> plant inputs (actuator wrench plus disturbances) -> divergence check -> log row, then the plant
-advances physics_hz / control_hz physics steps holding those inputs. Ideal sensing, estimation and
-delay are not called at all: the pipeline is assembled once (sandbox/run/assembly.py), so the ideal path
-pays nothing for the stages it does not use.
+A control step runs three phases, each a method a front end (the learning environment) may call:
 
-References and disturbances are pure functions of time, sampled a block of steps at a time as
-numpy arrays; a step takes its rows by index. The arithmetic of every stage is compiled
-(sandbox/core/jit.py); what runs in Python per step is the PyBullet calls and the glue between kernels
-(docs/performance.md has the split).
+- `observe()`: the truth (the plant's read-out) -> sensors -> estimator: what the controller reads;
+- `act(seen, ref, push)`: controller -> command delay -> actuators -> the plant's inputs (the
+  actuators' wrench plus the disturbances and the drag), then the divergence check and the log row;
+- `advance()`: physics_hz / control_hz physics steps holding those inputs.
+
+The stages are chosen once, in `__init__` (sandbox/run/assembly.py builds them): an ideal stage is
+None and its phase is not called at all, so the ideal path pays nothing for it. References and
+disturbances are pure functions of time, sampled a block at a time by the `Schedule`. The
+arithmetic of every stage is compiled (sandbox/core/jit.py); what runs in Python per step is the
+PyBullet calls and the glue between kernels (docs/results/performance.md has the split).
 """
 
 from __future__ import annotations
 
 import copy
-import enum
+import math
 import time
-from dataclasses import dataclass, field
 from pathlib import Path
 
 import msgspec
 import numpy as np
 
-from sandbox.run.assembly import Assembly
 from sandbox.config.scenario import log_every
 from sandbox.core.errors import ConfigError
 from sandbox.core.layout import Layout
+from sandbox.core.state import state_layout, state_views
+from sandbox.core.tunables import Tunable, TunableSet
+from sandbox.plant.inputs import payload_wrench, plant_wrenches, scaled_disturbances
+from sandbox.references import REFERENCE_LAYOUT
+from sandbox.run.assembly import Assembly
+from sandbox.run.doors import door
+from sandbox.run.kernels import ATTITUDE, NON_FINITE, POSITION, TILT, divergence, write_row
 from sandbox.run.log import RunLog
 from sandbox.run.metrics import MetricsAccumulator
-from sandbox.plant.inputs import payload_wrench, plant_wrenches, scaled_disturbances
-from sandbox.references import REFERENCE_LAYOUT, reference_rows
-from sandbox.run.kernels import ATTITUDE, NON_FINITE, POSITION, TILT, divergence, write_row
-from sandbox.core.state import state_layout, state_views
+from sandbox.run.result import ExitStatus, RunResult, Timings
+from sandbox.run.schedule import BLOCK_STEPS, Schedule
 
-BLOCK_STEPS = 1000
+__all__ = ["BLOCK_STEPS", "ExitStatus", "RunResult", "Runner", "Timings"]
 
 
-class ExitStatus(str, enum.Enum):
-    RUNNING = "running"
-    COMPLETED = "completed"
-    DIVERGED = "diverged"
-    STOPPED = "stopped"  # a cable broke and cables.on_break is "stop"
-    INTERACTIVE = "interactive"  # saved from the web app while it runs (not an end state)
-
-
-@dataclass
-class Timings:
-    """Wall time per section of the loop, seconds."""
-
-    physics: float = 0.0
-    readout: float = 0.0
-    controller: float = 0.0
-    logging: float = 0.0
-
-    def as_dict(self) -> dict[str, float]:
-        return {"physics_s": self.physics, "readout_s": self.readout, "controller_s": self.controller,
-                "logging_s": self.logging}
-
-
-@dataclass
-class RunResult:
-    status: ExitStatus
-    reason: str
-    t_end: float
-    steps: int
-    wall_s: float
-    metrics: dict
-    timings: Timings = field(default_factory=Timings)
-
-    @property
-    def realtime_factor(self) -> float:
-        return self.t_end / self.wall_s if self.wall_s > 0 else float("inf")
+def pacing_tunables(values: dict[str, float]) -> TunableSet:
+    """A front end's pacing, recorded in the log but outside the physics: the speed (0 = as fast
+    as possible) and pause (1 = paused)."""
+    def tunable(name: str, what: str) -> Tunable:
+        return Tunable(name, name, what, 0.0, math.inf, getter=lambda: values[name],
+                       setter=lambda v: values.__setitem__(name, v))
+    return TunableSet([tunable("speed", "simulated seconds per wall second; 0: as fast as possible"),
+                       tunable("pause", "1: paused, 0: running")])
 
 
 class Runner:
@@ -91,6 +68,14 @@ class Runner:
         self.reason = ""
         self.n = n = s.quadrotors.count
         plant, controller = assembly.plant, assembly.controller
+        sensors, estimator, actuator, aero = assembly.sensors, assembly.estimator, assembly.actuator, assembly.aerodynamics
+        self.schedule = Schedule(assembly.trajectory, assembly.disturbances, self.control_dt)
+        self.pacing = pacing_tunables({"speed": 1.0, "pause": 0.0})
+        self.stages: dict[str, object] = {
+            "plant": plant, "sensors": sensors, "estimator": estimator, "controller": controller,
+            "delay": assembly.delay, "actuator": actuator, "aerodynamics": aero,
+            "disturbances": assembly.disturbances, "pacing": self}
+        rotors = actuator.rotor_speeds is not None
         self.layouts = {
             "time": Layout([("t", ())]),
             "state": state_layout(n),
@@ -101,10 +86,9 @@ class Runner:
                                    ("dist_quad_force", (n, 3)), ("dist_quad_moment", (n, 3))]),
             "cable": Layout([("taut", (n,)), ("broken", (n,))]),
         }
-        sensors, estimator, actuator, aero = assembly.sensors, assembly.estimator, assembly.actuator, assembly.aerodynamics
         if sensors is not None:  # the log holds both the truth and what the controller read
             self.layouts["estimate"] = Layout([(f"est_{name}", shape) for name, shape in state_layout(n).fields])
-        if actuator is not None and actuator.rotor_speeds is not None:
+        if rotors:
             self.layouts["actuation"] = Layout([("rotor_speed", (n, 4)), ("rotor_at_limit", (n, 4)),
                                                 ("mixer_reduced", (n, 3))])
         if aero is not None:
@@ -129,24 +113,40 @@ class Runner:
         d = s.divergence
         self._limits = (float(d.max_position_error_m), float(np.cos(np.deg2rad(d.max_attitude_error_deg))),
                         float(np.cos(np.deg2rad(d.max_tilt_deg))))
-        # Per-step buffers: the applied command, the plant's body wrenches, the mass channel.
+        # Per-step buffers: the applied command, the plant's body wrenches, the rows the log reads.
         self.truth = plant.truth
-        self._viewed, self._views = None, None  # the array state_views was made of, and its views
+        self._views = state_views(self.truth, n)  # the plant refills this one buffer: its views are made once
         self.applied_thrust = np.zeros(n)
         self.applied_moment = np.zeros((n, 3))
         # One wrench for the whole control step unless the actuator's output varies per physics step.
-        varying = actuator is not None and actuator.rotor_speeds is not None
-        self.wrench = np.zeros((self.substeps if varying else 1, n + 1, 6))
-        self._plant_wrench = self.wrench if varying else self.wrench[0]
+        self.wrench = np.zeros((self.substeps if rotors else 1, n + 1, 6))
+        self._plant_wrench = self.wrench if rotors else self.wrench[0]
         self.dist_row = np.zeros(6 + 6 * n)
         self._quad_aero, self._payload_aero = np.zeros((n, 6)), np.zeros(6)  # still air: nothing added
         self._mass = np.zeros(1)
-        self._drives_payload = plant.drives == "payload"
+        self._ref = np.zeros(REFERENCE_LAYOUT.size)
+        self._seen_row = np.zeros(self.truth.shape[0])
         self.events: list[dict] = []  # live changes applied at step boundaries (apply_event)
         self._scheduled: list[dict] = []  # events to apply at their steps (a replay)
-        self._block_start = -1
         self._events_seen = 0
-        self._stop_reason = None  # set when a cable broke and on_break is "stop"
+        self._stop_reason: str | None = None  # set when a cable broke and on_break is "stop"
+        self._observed_at = -1  # the step whose observation `_seen` holds
+        self._seen = self.truth
+        # The phases' variants, chosen once.
+        self._measure = sensors is not None
+        self._drive = self._drive_payload if plant.drives == "payload" else self._drive_quadrotors
+        parts = [self.truth, self._ref, controller.telemetry, self.applied_thrust, self.applied_moment.reshape(-1),
+                 self._mass, self.dist_row, plant.taut, plant.broken]
+        if sensors is not None:
+            parts.append(self._seen_row)
+        self._rotor_rows = None
+        if rotors:
+            self._rotor_rows = (np.zeros(4 * n), np.zeros(3 * n))  # the limit flags and reductions as floats
+            parts += [actuator.rotor_speeds.reshape(-1), *self._rotor_rows]
+        if aero is not None:
+            parts.append(aero.wind.reshape(-1))
+        parts.append(self.tunable_row)
+        self._log_parts = tuple(parts)
 
     @property
     def scenario(self):
@@ -161,6 +161,11 @@ class Runner:
     def controller(self):
         return self.a.controller
 
+    @property
+    def tunables(self) -> TunableSet:
+        """The runner's own tunables: a front end's pacing (the "pacing" stage of `apply_event`)."""
+        return self.pacing
+
     def close(self) -> None:
         """Release the plant (PyBullet's physics client); the log and the result stay readable."""
         self.a.plant.close()
@@ -174,11 +179,75 @@ class Runner:
         """The true state row read at the last step (the plant's own buffer)."""
         return self.truth
 
-    def _refill(self) -> None:
-        self._block_start = self.k
-        times = (self.k + np.arange(BLOCK_STEPS)) * self.control_dt
-        self._ref_rows = reference_rows(self.a.trajectory, times)
-        self._dist_rows = np.ascontiguousarray(self.a.disturbances.sample_rows(times))
+    # ------------------------------------------------------------------ the phases
+    def observe(self) -> np.ndarray:
+        """What the controller reads at this step: the truth, or the estimate from this step's
+        measurements. Read once per step: a second call (a front end that looked ahead) returns
+        the same row without reading or measuring again."""
+        if self._observed_at != self.k:
+            a = self.a
+            truth = a.plant.read()
+            self._seen = a.estimator.estimate(truth, a.sensors.measure(self.k, truth)) if self._measure else truth
+            self._observed_at = self.k
+        return self._seen
+
+    def act(self, seen: np.ndarray, ref: np.ndarray, push: np.ndarray):
+        """The controller's command for this step, delayed and actuated into the plant's inputs.
+        Returns the command (what the controller asked for, before the delay)."""
+        a = self.a
+        command = a.controller.update(self.t, seen, ref)
+        if a.estimator is not None:
+            a.estimator.observe_command(command.thrust)
+        scaled_disturbances(push, a.disturbances.scales, self.dist_row)
+        self._drive(command)
+        return command
+
+    def _drive_payload(self, command) -> None:
+        """Payload-only plant: the controller's wrench and the cable forces act on the payload."""
+        x0, v0, R0, Omega0, x, v, R, Omega, q, omega = self._views
+        payload_wrench(command.F_d, command.M_d, R0, q, self.a.rho, self.dist_row, self.wrench[0])
+        self.a.plant.apply(self.wrench[0], cable_forces=command.mu_d)
+        self.applied_thrust[:] = command.thrust
+        self.applied_moment[:] = command.moment
+
+    def _drive_quadrotors(self, command) -> None:
+        a = self.a
+        x0, v0, R0, Omega0, x, v, R, Omega, q, omega = self._views
+        applied = command if a.delay is None else a.delay.push(command)
+        actuator = a.actuator
+        if a.aerodynamics is not None:  # drag from the state at the start of the step, held over it
+            self._quad_aero, self._payload_aero = a.aerodynamics.step(
+                self.t, x0, v0, R0, x, v, R, Omega, actuator.applied[:, 0], actuator.rotor_speeds)
+        table = actuator.step(applied.thrust, applied.moment)
+        plant_wrenches(table, R0, R, self.dist_row, self._quad_aero, self._payload_aero, actuator.applied,
+                       self.wrench, self.applied_thrust, self.applied_moment)
+        a.plant.apply(self._plant_wrench)
+
+    def record(self, command, ref: np.ndarray) -> tuple[int, float, int]:
+        """The divergence check of this step's truth and command, and its log row."""
+        truth = self.truth
+        code, value, index = divergence(truth, ref, command.thrust, command.moment, *self._limits)
+        log = self.log
+        if log is not None:
+            self._mass[0] = self.a.plant.payload_mass
+            self._ref[:] = ref
+            if self._measure:
+                self._seen_row[:] = self._seen
+            if self._rotor_rows is not None:
+                act = self.a.actuator
+                self._rotor_rows[0][:] = act.rotor_limit.reshape(-1)
+                self._rotor_rows[1][:] = act.reduced.reshape(-1)
+            write_row(log.table, log.slot(), self.t, self._log_parts)
+            log.commit()
+        return code, value, index
+
+    def advance(self) -> None:
+        """The physics steps of this control step, holding the inputs `act` applied."""
+        self.a.plant.step(self.substeps)
+        self.k += 1
+        events = self.a.plant.events
+        if len(events) > self._events_seen:
+            self._cable_broke(events)
 
     def step(self) -> bool:
         """One control step; False once the run has ended (completed, diverged or stopped)."""
@@ -189,61 +258,15 @@ class Runner:
             return False
         clock = time.perf_counter
         t0 = clock()
-        i = self.k - self._block_start
-        if self._block_start < 0 or i >= BLOCK_STEPS:
-            self._refill()
-            i = 0
+        ref, push = self.schedule.at(self.k)
         while self._scheduled and self._scheduled[0]["step"] <= self.k:  # a replay's live changes, in order
             event = self._scheduled.pop(0)
             self.apply_event(event["kind"], event["name"], event["value"])
-        ref = self._ref_rows[i]
-        a = self.a
-        plant = a.plant
-        truth = plant.read()
-        seen = truth  # what the controller reads: the truth, or the estimate from the sensors
-        if a.sensors is not None:
-            seen = a.estimator.estimate(truth, a.sensors.measure(self.k, truth))
+        seen = self.observe()
         t1 = clock()
-        command = a.controller.update(self.t, seen, ref)
-        if a.estimator is not None:
-            a.estimator.observe_command(command.thrust)
+        command = self.act(seen, ref, push)
         t2 = clock()
-        n = self.n
-        scaled_disturbances(self._dist_rows[i], a.disturbances.scales, self.dist_row)
-        if truth is not self._viewed:  # the plant refills one buffer: its views are made once (5 us a step)
-            self._viewed, self._views = truth, state_views(truth, n)
-        x0, v0, R0, Omega0, x, v, R, Omega, q, omega = self._views
-        if self._drives_payload:
-            payload_wrench(command.F_d, command.M_d, R0, q, a.rho, self.dist_row, self.wrench[0])
-            plant.apply(self.wrench[0], cable_forces=command.mu_d)
-            self.applied_thrust[:] = command.thrust
-            self.applied_moment[:] = command.moment
-        else:
-            applied = command if a.delay is None else a.delay.push(command)
-            if a.aerodynamics is not None:  # drag from the state at the start of the step, held over it
-                self._quad_aero, self._payload_aero = a.aerodynamics.step(
-                    self.t, x0, v0, R0, x, v, R, Omega, a.actuator.applied[:, 0], a.actuator.rotor_speeds)
-            table = a.actuator.step(applied.thrust, applied.moment)
-            plant_wrenches(table, R0, R, self.dist_row, self._quad_aero, self._payload_aero, a.actuator.applied,
-                           self.wrench, self.applied_thrust, self.applied_moment)
-            plant.apply(self._plant_wrench)
-        code, value, index = divergence(truth, ref, command.thrust, command.moment, *self._limits)
-        if self.log is not None:
-            log = self.log
-            self._mass[0] = plant.payload_mass
-            parts = [truth, ref, a.controller.telemetry, self.applied_thrust, self.applied_moment.reshape(-1),
-                     self._mass, self.dist_row, plant.taut, plant.broken]
-            if a.sensors is not None:
-                parts.append(seen)
-            if "actuation" in self.layouts:
-                act = a.actuator
-                parts += [act.rotor_speeds.reshape(-1), act.rotor_limit.reshape(-1).astype(float),
-                          act.reduced.reshape(-1).astype(float)]
-            if a.aerodynamics is not None:
-                parts.append(a.aerodynamics.wind.reshape(-1))
-            parts.append(self.tunable_row)
-            write_row(log.table, log.slot(), self.t, tuple(parts))
-            log.commit()
+        code, value, index = self.record(command, ref)
         t3 = clock()
         timings = self.timings
         timings.readout += t1 - t0
@@ -254,64 +277,23 @@ class Runner:
             return False
         if code:
             return self._diverge(code, value, index)
-        plant.step(self.substeps)
+        self.advance()
         timings.physics += clock() - t3
-        self.k += 1
-        if len(plant.events) > self._events_seen:
-            self._cable_broke(plant.events)
         return True
 
     # ------------------------------------------------------------------ live changes
     def apply_event(self, kind: str, name: str, value: float) -> float:
-        """A live change at this step boundary, through each stage's documented door, recorded in
-        `events` (saved in the log's metadata, so the run can be replayed bit for bit):
-        "payload_mass" (the plant's true payload, kg), "tunable" (a controller tunable by name),
-        "disturbance" (a disturbance channel's live factor), "noise_scale" (every sensor's noise),
-        "wind_speed" (the mean wind's magnitude, m/s), "turbulence" (Dryden W20, m/s), "motor_tau"
-        (name up, down or both: the motors' time constants, s); "speed" and "pause" are a front
-        end's pacing (0 = as fast as possible; 1 = paused), recorded only: the physics do not change.
+        """A live change at this step boundary through the stage's tunables (sandbox/run/doors.py),
+        recorded in `events` (saved in the log's metadata, so the run can be replayed bit for bit).
         Raises ValueError with the allowed values for a refused change; returns the value applied."""
-        a = self.a
-        if kind == "payload_mass":
-            value = float(value)
-            if not (np.isfinite(value) and value > 0.0):
-                raise ValueError(f"payload mass: must be a finite number > 0 kg; got {value}")
-            a.plant.set_payload_mass(value)
-        elif kind == "tunable":
-            value = a.controller.tunables.set(name, value)
-            self.tunable_row[self.tunable_names.index(name)] = value
-        elif kind == "disturbance":
-            a.disturbances.set_scale(name, value)
-        elif kind == "noise_scale":
-            if a.sensors is None:
-                raise ValueError("noise_scale: this scenario has no sensors (sensing.model: ideal)")
-            value = float(value)
-            if not (np.isfinite(value) and value >= 0.0):
-                raise ValueError(f"noise_scale: must be a finite number >= 0; got {value}")
-            a.sensors.noise_scale = value
-        elif kind in ("wind_speed", "turbulence"):
-            if a.aerodynamics is None:
-                raise ValueError(f"{kind}: this scenario has no wind (aerodynamics.enabled: false)")
-            wind = a.aerodynamics.wind_field
-            value = wind.set_mean_speed(value) if kind == "wind_speed" else wind.set_turbulence_w20(value)
-        elif kind == "motor_tau":
-            if a.actuator is None or a.actuator.model != "rotors":
-                raise ValueError("motor_tau: this scenario has no motors (actuation.model: wrench)")
-            if name not in ("up", "down", "both"):
-                raise ValueError(f"motor_tau: unknown name '{name}'; allowed: up, down, both")
-            up, down = a.actuator.set_time_constants(None if name == "down" else value, None if name == "up" else value)
-            value = down if name == "down" else up
-        elif kind in ("speed", "pause"):
-            value = float(value)
-            if not (np.isfinite(value) and value >= 0.0):
-                raise ValueError(f"{kind}: must be a finite number >= 0; got {value}")
-        else:
-            raise ValueError(f"unknown event kind '{kind}'; allowed: payload_mass, tunable, disturbance, noise_scale, "
-                             f"wind_speed, turbulence, motor_tau, speed, pause")
+        tunables, key = door(self.stages, kind, name)
+        value = tunables.set(key, value)
+        if kind == "tunable":
+            self.tunable_row[self.tunable_names.index(key)] = value
         self.events.append({"step": self.k, "t": self.t, "kind": kind, "name": name, "value": float(value)})
         return float(value)
 
-    def schedule(self, events: list[dict]) -> None:
+    def schedule_events(self, events: list[dict]) -> None:
         """Events to apply at their `step` (a replay of a saved interactive run), in order."""
         self._scheduled = sorted((dict(e) for e in events), key=lambda e: e["step"])
 

@@ -18,6 +18,7 @@ import numpy as np
 from sandbox.config.sensing import SensingConfig
 from sandbox.core.layout import Layout
 from sandbox.core.measurements import Measurements
+from sandbox.core.tunables import Tunable, TunableSet
 from sandbox.sensing.accel import Accelerometer
 from sandbox.sensing.gyro import Gyroscope
 from sandbox.sensing.mocap import MotionCapture
@@ -29,6 +30,10 @@ class Sensors:
         self.gyro = gyro
         self.accel = accel
         self.dt = 1.0 / control_hz
+        self.tunables = TunableSet([Tunable(
+            "noise_scale", "sensor noise", "multiplies every sensor noise standard deviation (motion capture, "
+            "gyros, accelerometers) from the next sample on", 0.0, math.inf, unit="x", slider=(0.0, 10.0),
+            getter=lambda: self.noise_scale, setter=self._set_noise_scale)])
 
     @property
     def noise_scale(self) -> float:
@@ -36,7 +41,9 @@ class Sensors:
 
     @noise_scale.setter
     def noise_scale(self, value: float) -> None:
-        """Multiply every sensor noise standard deviation from the next sample on (web slider)."""
+        self._set_noise_scale(value)
+
+    def _set_noise_scale(self, value: float) -> None:
         self.mocap.noise_scale = value
         self.gyro.noise_scale = value
         if self.accel is not None:
