@@ -5,7 +5,7 @@ Each knob is one `Runner.apply_event` kind (and name): payload mass, a controlle
 sensor-noise scale, the mean wind, the turbulence's W20, the motor time constant. Its range is
 the range the GUI offers; a value outside it, or text that is not a number, is refused with one
 line that names the knob and the allowed values, and nothing reaches the run: no value is clamped.
-A tunable's range is the controller's own (`sandbox/control/tunables.py`). The disturbance
+A tunable's range is the controller's own (`sandbox/core/tunables.py`). The disturbance
 channels are set through `DisturbanceState` (an amplitude and three switches -> four factors).
 """
 
