@@ -1,5 +1,5 @@
 # Issue #16, atlas 1: where each controller flies group B, over the true payload mass and the
-# disturbance scale. 12 x 10 cells x 2 controllers x 3 seeds = 720 runs of 20 s (docs/atlas.md has the cost).
+# disturbance scale. 12 x 10 cells x 2 controllers x 3 seeds = 720 runs of 20 s (docs/guides/atlas.md has the cost).
 #   sandbox atlas atlases/group_b_mass_disturbance.yaml --out runs/atlas_group_b
 # The controllers keep group B's model (1 kg, J0' of 1 kg); only the plant's payload mass moves, its
 # inertia stays group B's (diag(0.688, 0.594, 0.783) kg m^2). disturbances.scale multiplies every

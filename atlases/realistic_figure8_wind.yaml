@@ -1,5 +1,5 @@
 # Issue #16, atlas 3: realistic_figure8.yaml over the mean wind and the Dryden turbulence.
-# 6 x 6 cells x 2 controllers x 2 seeds = 144 runs of 20 s (docs/robustness.md has the cost). The
+# 6 x 6 cells x 2 controllers x 2 seeds = 144 runs of 20 s (docs/results/robustness.md has the cost). The
 # lowest mean wind is 0.5 m/s, not 0: the frozen turbulence field is carried past at the mean wind.
 #   sandbox atlas atlases/realistic_figure8_wind.yaml --out runs/atlas_realistic_wind
 # Turbulence is given by MIL-F-8785C's W20 (the wind at 20 ft that sets sigma_w = 0.1 W20):

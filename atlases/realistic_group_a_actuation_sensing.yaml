@@ -1,9 +1,9 @@
 # Issue #16, atlas 2: group A (_cable) with every realistic stage of realistic_hover.yaml, over the
 # rotors' time constant (spin-up and spin-down moved together) and the motion capture's latency.
-# 6 x 5 cells x 2 controllers x 2 seeds = 120 runs of 20 s (docs/robustness.md has the cost).
+# 6 x 5 cells x 2 controllers x 2 seeds = 120 runs of 20 s (docs/results/robustness.md has the cost).
 #   sandbox atlas atlases/realistic_group_a_actuation_sensing.yaml --out runs/atlas_realistic_a
 # The lower levels are realistic_hover.yaml's retune; the paper's payload gains of group A are
-# replaced by it too (with them neither controller flies 30 ms rotors: docs/reproduction.md).
+# replaced by it too (with them neither controller flies 30 ms rotors: docs/results/reproduction.md).
 name: realistic_group_a_actuation_sensing
 description: "Group A with realistic stages: motor time constant 5-100 ms against motion-capture latency 0-40 ms."
 base: ../scenarios/paper_group_a_cable.yaml

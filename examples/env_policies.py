@@ -1,4 +1,4 @@
-"""Two policies on the Gymnasium environment (docs/envs.md): a random residual and the zero
+"""Two policies on the Gymnasium environment (docs/guides/envs.md): a random residual and the zero
 residual (the geometric controller alone), one episode each on a scenario, each saved as the
 log.npz and metrics.json that `sandbox run` writes, so `sandbox plot DIR` and `sandbox render DIR`
 read them.

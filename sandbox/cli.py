@@ -333,10 +333,10 @@ class _Parser(argparse.ArgumentParser):
         self.exit(EXIT_BAD_INPUT, f"error: {message} (see `{self.prog} --help`)\n")
 
 
-SCENARIO_HELP = ("scenario file (YAML, docs/scenarios.md); a name not found from here is looked up in the "
+SCENARIO_HELP = ("scenario file (YAML, docs/reference/scenarios.md); a name not found from here is looked up in the "
                  "repository, then in its scenarios/ folder, e.g. circle.yaml")
 CONTROLLER_HELP = (f"controller: {', '.join(controller_names())}, or the import path of one of your own "
-                   "(docs/your-controller.md); default: the scenario's controller.name")
+                   "(docs/guides/your-controller.md); default: the scenario's controller.name")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -419,7 +419,7 @@ def build_parser() -> argparse.ArgumentParser:
     bench.set_defaults(func=cmd_bench)
     sweep = sub.add_parser("sweep", help="a parameter sweep: the cartesian product of a sweep file's axes, "
                            "one process per run; DIR/results.csv, DIR/runs/<run_id>/, DIR/summary.png")
-    sweep.add_argument("sweep", help="sweep file (docs/sweeps.md)")
+    sweep.add_argument("sweep", help="sweep file (docs/guides/sweeps.md)")
     sweep.add_argument("--out", required=True, help="output folder")
     sweep.add_argument("--workers", type=int, help="local worker processes (default: all cores)")
     sweep.add_argument("--resume", action="store_true", help="run only the runs DIR does not hold yet")
@@ -428,7 +428,7 @@ def build_parser() -> argparse.ArgumentParser:
     sweep.set_defaults(func=cmd_sweep)
     atlas = sub.add_parser("atlas", help="a robustness atlas: two scenario fields over a grid of cells, every "
                            "controller and seed per cell (metrics only); DIR/cells.csv, DIR/atlas.png and .pdf")
-    atlas.add_argument("atlas", help="atlas file (docs/atlas.md)")
+    atlas.add_argument("atlas", help="atlas file (docs/guides/atlas.md)")
     atlas.add_argument("--out", required=True, help="output folder")
     atlas.add_argument("--workers", type=int, help="local worker processes (default: all cores)")
     atlas.add_argument("--resume", action="store_true", help="run only the runs DIR does not hold yet")

@@ -1,7 +1,7 @@
 # Paper group A (Gao, Tomita & Kamimura, ACC 2025, Sec. V): model matched (m0 = m0', J0 = J0'), full small disturbances.
 # Reference model m0' = 1 kg, J0' = diag(1/8, 1/8, 1/6); the paper's first-level, integral and
 # adaptive-neuro gains and rates; the controller defaults share its gains but not its network centres,
-# rates or dead zone (docs/reproduction.md).
+# rates or dead zone (docs/results/reproduction.md).
 # Trajectory: a 1 m circle (period 10 s, 3 s ramp) at 1.5 m while the payload yaws +-15 deg
 # (period 8 s): translation and rotation at once.
 # "Full disturbances" on every body, chosen small: band-limited noise (2 Hz) of 0.3 N on the payload
@@ -20,7 +20,7 @@ controller:
   payload: {kp: [20, 20, 1000], kd: [10, 10, 200], kR: 20, kOmega: 10, Q: [[0.05, 0.05], [0.05, 0.05], [1, 1]]}
   integral: {h_x0: 1.0, h_R0: 0.1, h_xi: 0.1, c_q: 0.01}
   # layout: grid, dead_zone: false, no leakage, per-axis estimates and no gate keep the paper's
-  # reading; the controller's defaults differ (docs/reproduction.md, 'Deviations from the paper').
+  # reading; the controller's defaults differ (docs/results/reproduction.md, 'Deviations from the paper').
   networks: {layout: grid, neurons: 5, gamma_x: [5000, 5000, 1000], gamma_R: [1500, 1500, 100], sigma_x: [0, 0, 0], sigma_R: [0, 0, 0]}
   # bound: hard reads Eqs. 9-10 as Fig. 3's caption describes them ("bounded to the preset maximum
   # values"); as printed the bound is soft, and the inertia estimate then runs away in group C.

@@ -1,7 +1,7 @@
 # Paper group A on the full PyBullet cable plant with the controller's default settings:
 # paper_group_a.yaml's payload, trajectory and disturbances, and the paper's first-level and
 # network gains, but the defaults' lower level, network centres, adaptation rates and dead zone
-# (docs/reproduction.md, 'Deviations from the paper', lists each with its evidence).
+# (docs/results/reproduction.md, 'Deviations from the paper', lists each with its evidence).
 name: paper_group_a_cable
 description: "Group A: matched model, small disturbances on every body; the default controller settings on the cable plant."
 seed: 11

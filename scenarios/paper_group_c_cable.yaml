@@ -1,7 +1,7 @@
 # Paper group C on the full PyBullet cable plant with the controller's default settings:
 # paper_group_c.yaml's payload, trajectory and disturbances, and the paper's first-level and
 # network gains, but the defaults' lower level, network centres, adaptation rates and dead zone
-# (docs/reproduction.md, 'Deviations from the paper', lists each with its evidence).
+# (docs/results/reproduction.md, 'Deviations from the paper', lists each with its evidence).
 # Deviation kept in this file only:
 #   - kR0 = 80 and kOmega0 = 17.89 (= 2 sqrt(80)) for BOTH controllers, instead of 20 and 10: with
 #     20 the baseline turns over even on the payload-only plant (6.09 s); its J0' is 5.5x below the

@@ -27,7 +27,7 @@ aerodynamics: {enabled: true}
 wind:
   mean_mps: [2.0, 0.0, 0.0]
   # MIL-F-8785C low-altitude Dryden turbulence for a 2 m/s wind (sigma_w = 0.2 m/s). The standard's
-  # `light` preset assumes a 7.7 m/s wind; with it neither controller completes (docs/reproduction.md).
+  # `light` preset assumes a 7.7 m/s wind; with it neither controller completes (docs/results/reproduction.md).
   turbulence: {wind_speed_20ft_mps: 2.0}
 sensing: {model: mocap_imu}
 estimation: {model: filter}

@@ -1,6 +1,6 @@
 # hover.yaml with every realistic stage on (issue #13): rotors with motor lag, drag, a light breeze
 # with Dryden turbulence, motion capture late and noisy, and an IMU on every body feeding the filter.
-# The lower control levels are retuned for the motor lag (docs/reproduction.md, "The realistic
+# The lower control levels are retuned for the motor lag (docs/results/reproduction.md, "The realistic
 # stages"): the paper's and the defaults' bandwidths are beyond what 30 ms rotors can follow.
 name: realistic_hover
 description: "hover with realistic stages: rotors (tau 30 ms), drag, a 2 m/s breeze with Dryden turbulence, 100 Hz motion capture 10 ms late, IMUs and the filter; lower levels retuned for the motor lag."
@@ -29,7 +29,7 @@ aerodynamics: {enabled: true}
 wind:
   mean_mps: [2.0, 0.0, 0.0]
   # MIL-F-8785C low-altitude Dryden turbulence for a 2 m/s wind (sigma_w = 0.2 m/s). The standard's
-  # `light` preset assumes a 7.7 m/s wind; with it neither controller completes (docs/reproduction.md).
+  # `light` preset assumes a 7.7 m/s wind; with it neither controller completes (docs/results/reproduction.md).
   turbulence: {wind_speed_20ft_mps: 2.0}
 sensing: {model: mocap_imu}
 estimation: {model: filter}

@@ -1,4 +1,4 @@
-"""The adaptation gate and the hedge of the adaptive-neuro first level (docs/equations.md,
+"""The adaptation gate and the hedge of the adaptive-neuro first level (docs/reference/equations.md,
 "Gate" and "Hedging"; sandbox/control/first_level.py): no estimate or weight law moves while a
 cable is below its share or the allocation's bounds were active, nor for the hold after; the
 networks and laws learn only from the error the achievable wrench leaves."""

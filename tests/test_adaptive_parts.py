@@ -22,7 +22,7 @@ ZERO = np.zeros(3)
 
 
 def paper(**sections) -> ControllerConfig:
-    """The adaptive-neuro control with the paper's numbers (the defaults deviate: docs/reproduction.md):
+    """The adaptive-neuro control with the paper's numbers (the defaults deviate: docs/results/reproduction.md):
     grid centres, eta 0.01, no dead zone, the bound as printed, no leakage, per-axis estimates, no
     gate; `sections` merged on top."""
     base = {"networks": {"layout": "grid", "sigma_x": [0.0] * 3, "sigma_R": [0.0] * 3},

@@ -1,5 +1,5 @@
 """sandbox.envs: the Gymnasium environment is the same run as `sandbox run`, its observation is what
-the controller reads, its actions mean what docs/envs.md says, and its episodes are reproducible."""
+the controller reads, its actions mean what docs/guides/envs.md says, and its episodes are reproducible."""
 
 import json
 

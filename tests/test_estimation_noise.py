@@ -105,7 +105,7 @@ def test_realistic_circle_errors_stay_below_noise_plus_model_lag():
     scaled to 0 (the filter's gains unchanged). Noise and lag are independent, so the expected
     squared error is their sum: measured^2 <= 1.1^2 (noise^2 + lag^2) per quantity. The cable
     direction and rate errors must stay below cable_bound's first-order sum, with the same lag
-    added. Prints the figures (docs/sensing-and-estimation.md quotes them)."""
+    added. Prints the figures (docs/reference/sensing-and-estimation.md quotes them)."""
     t = np.arange(0, 30, DT)
     rows = sm.circle(t)
     est, _, _ = sm.run(rows, SENSING, FILTER)

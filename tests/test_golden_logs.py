@@ -1,7 +1,7 @@
 """Behaviour pinned bit for bit: every shipped scenario, both controllers, 2 s, hashed channel by channel.
 
 The hashes in tests/data/golden_logs.json were written by `python tests/test_golden_logs.py --write`
-from a commit whose behaviour was checked (docs/reproduction.md). A refactor that means to change
+from a commit whose behaviour was checked (docs/results/reproduction.md). A refactor that means to change
 nothing must leave every hash as it is; a change of behaviour rewrites the file in the same commit,
 and says why in its message. The hash covers the logged channels (names, shapes, float64 bytes),
 not the metadata, so a new scenario field does not count as a change of behaviour.

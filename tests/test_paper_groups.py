@@ -4,7 +4,7 @@ On the payload-only plant (the first level alone, driven by F_d and M_d) the pap
 used unchanged (scenarios/paper_group_X.yaml: grid centres, eta = 0.01, no dead zone), with the
 estimates bounded as Fig. 3's caption describes (bound: hard). On the full PyBullet cable plant
 scenarios/paper_group_X_cable.yaml fly on the controller's default settings (plus kR0 = 80 in C);
-docs/reproduction.md lists every deviation and gives the numbers these bounds come from. Full 20 s
+docs/results/reproduction.md lists every deviation and gives the numbers these bounds come from. Full 20 s
 runs: the conditions are about whole trajectories, and shortening them would hide group C's
 moment, which starts at t = 5 s.
 """
@@ -96,7 +96,7 @@ B_SEEDS = range(1, 7)  # seeds other than the scenario's 12: group B's outcome d
 
 @pytest.fixture(scope="module")
 def without_networks():
-    """The ablation's 'estimate laws only' column (docs/reproduction.md): both network families
+    """The ablation's 'estimate laws only' column (docs/results/reproduction.md): both network families
     off, A and C at the scenario seed."""
     out = {}
     for group in "ac":
@@ -108,7 +108,7 @@ def without_networks():
 
 
 def test_ablation_what_the_networks_buy_in_a_and_c(cable_plant, without_networks):
-    """What docs/reproduction.md says of the networks: in A they change the position error by less
+    """What docs/results/reproduction.md says of the networks: in A they change the position error by less
     than 5 %; in C they take at least 10 % off the attitude error."""
     group, runs = cable_plant
     if group == "b":
@@ -123,7 +123,7 @@ def test_ablation_what_the_networks_buy_in_a_and_c(cable_plant, without_networks
 def test_group_b_on_seeds_1_to_6_the_adaptive_control_completes_under_0_3_of_the_baseline():
     """Group B over seeds 1-6 on the default settings (one shared mass estimate, the adaptation gate):
     both controllers complete every seed, and the adaptive-neuro control's position RMS is at most
-    0.3 of the baseline's on each (docs/reproduction.md)."""
+    0.3 of the baseline's on each (docs/results/reproduction.md)."""
     for seed in B_SEEDS:
         runs = {c: (simulate(SCENARIOS / "paper_group_b_cable.yaml", controller=c, seed=seed)[0], None)
                 for c in ("baseline", "adaptive_neuro")}

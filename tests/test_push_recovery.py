@@ -1,6 +1,6 @@
 """A steady push on a light payload, and a gust that lifts it off its slack cables: the cable
 level's saturated correction keeps the quadrotors upright (controller.cable.max_correction,
-docs/reproduction.md)."""
+docs/results/reproduction.md)."""
 
 from __future__ import annotations
 
@@ -57,7 +57,7 @@ def test_a_gust_that_lifts_the_payload_slackens_the_cables_and_both_recover_with
 def test_without_the_gate_the_shared_mass_estimate_runs_away_in_the_gust():
     """With the cables slack the PD's damping outweighs g, U_z turns negative and Eq. 9's drive
     flips sign: the estimate climbs toward its bound (the payload is 1 kg). With the hedge alone the
-    run survives it; with neither it is lost (docs/reproduction.md, the ablation)."""
+    run survives it; with neither it is lost (docs/results/reproduction.md, the ablation)."""
     no_gate = {**GUST, "controller.adaptation.gate": False}
     result, runner = simulate("scenarios/hover.yaml", controller="adaptive_neuro", duration=10.0, overrides=no_gate)
     assert runner.log.channels()["m_bar"].max() > 3.0

@@ -1,6 +1,6 @@
 """The cable tension estimate under sensing.model mocap_imu (sandbox/estimation/tension.py): each
 quadrotor's accelerometer and its commanded thrust give its cable's pull, so the adaptation gate
-can trust it (docs/sensing-and-estimation.md, "Cable tension")."""
+can trust it (docs/reference/sensing-and-estimation.md, "Cable tension")."""
 
 import numpy as np
 

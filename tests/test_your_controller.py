@@ -1,4 +1,4 @@
-"""A controller of your own (docs/your-controller.md): the example flies hover, a scenario names it
+"""A controller of your own (docs/guides/your-controller.md): the example flies hover, a scenario names it
 by entry-point name or import path, its settings are validated, and nothing a scenario names is
 imported unless a package or the running script declared it."""
 

@@ -1,7 +1,7 @@
 """Actuation stage: the controller's (f, M) to the body wrench the plant applies (issue #13).
 
 `build_actuator` makes the actuator of `actuation.model`; see `actuators.py` for its surface and
-docs/actuation-and-wind.md for the models. The package reads the quadrotor URDF's rotors itself
+docs/reference/actuation-and-wind.md for the models. The package reads the quadrotor URDF's rotors itself
 and takes the URDF's thrust and moment limits as numbers, so it imports no other stage.
 """
 

@@ -12,7 +12,7 @@ that turns it counter-clockwise points clockwise). Summed over the rotors:
 so u = B [f, M]^T with B = A^-1. Each u_j must lie in [u_lo, u_hi] = [w_min^2, w_max^2]. Write the
 rotor command as u = f' b + alpha d + beta e, with b = B[:, 0] (pure thrust), d the roll/pitch part
 and e the yaw part of B [0, M]. A request that fits is delivered exactly (alpha = beta = 1, f' = f).
-One that does not gives way in this order of priority (docs/actuation-and-wind.md):
+One that does not gives way in this order of priority (docs/reference/actuation-and-wind.md):
 
 - `thrust_first`: f' = f (clipped to what the rotors can make with no moment at all), then the
   largest tilt factor alpha <= 1, then the largest yaw factor beta <= 1;

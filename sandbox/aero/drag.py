@@ -1,4 +1,4 @@
-"""Aerodynamic wrenches of one control step, compiled with numba (equations: docs/actuation-and-wind.md).
+"""Aerodynamic wrenches of one control step, compiled with numba (equations: docs/reference/actuation-and-wind.md).
 
 Computed once per control step from the state at its start and held over its physics steps.
 All wrenches are [force(3), moment(3)] in each body's own frame at its centre of mass.

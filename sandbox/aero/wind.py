@@ -16,7 +16,7 @@ the field, and a resumed run all see one consistent field; and any time can be s
 (the PSD test samples an hour without stepping). The price is a sum over about 60 sinusoids per
 axis and point, compiled.
 
-Limits (docs/actuation-and-wind.md): the field varies only along the wind; across it, bodies see
+Limits (docs/reference/actuation-and-wind.md): the field varies only along the wind; across it, bodies see
 fully correlated turbulence (the standard gives no lateral coherence). The Dryden model assumes a
 vehicle moving fast through the air; for a hovering vehicle the mean wind plays that part.
 """

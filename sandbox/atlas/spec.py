@@ -34,7 +34,7 @@ Count = Annotated[int, msgspec.Meta(ge=1, le=10000)]
 Seed = Annotated[int, msgspec.Meta(ge=0)]
 OWN_FIELDS = {"seed": "seeds", "controller.name": "controllers"}  # swept by the atlas itself
 
-# Unit of a scenario field from its name's suffix (docs/scenarios.md: SI units, the unit in the name).
+# Unit of a scenario field from its name's suffix (docs/reference/scenarios.md: SI units, the unit in the name).
 UNITS = [("_kgm2", "kg m²"), ("_mps2", "m/s²"), ("_mps", "m/s"), ("_kg", "kg"), ("_deg", "deg"),
          ("_rad", "rad"), ("_Nm", "N m"), ("_N", "N"), ("_hz", "Hz"), ("_ms", "ms"), ("_mm", "mm"), ("_m", "m"),
          ("_s", "s")]

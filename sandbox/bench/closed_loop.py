@@ -6,7 +6,7 @@ plant with a held wrench applied before every physics step and runs no controlle
 three reference layers that each leave something out (the API floor, the core loop, the compiled
 loop: sandbox/bench/layers.py), so the gap can be read part by part. All are timed in alternating
 chunks of control steps within one pass, so a load that comes and goes on a shared machine slows
-them alike and the ratios stay put; docs/performance.md reads the figures.
+them alike and the ratios stay put; docs/results/performance.md reads the figures.
 """
 
 from __future__ import annotations

@@ -2,7 +2,7 @@
 
 `wrench` (the default) is the ideal actuator the paper's groups use: thrust and moment appear exactly,
 clipped to the URDF's `<sandbox_actuator>` limits. `rotors` drives four rotors through a mixer and
-first-order motors (sandbox/actuation/, docs/actuation-and-wind.md).
+first-order motors (sandbox/actuation/, docs/reference/actuation-and-wind.md).
 
 Rotor defaults are the AscTec Hummingbird of RotorPy (spencerfolk/rotorpy,
 rotorpy/vehicles/hummingbird_params.py, which cites

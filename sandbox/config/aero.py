@@ -1,4 +1,4 @@
-"""Aerodynamics and wind sections of a scenario (models and sources: docs/actuation-and-wind.md).
+"""Aerodynamics and wind sections of a scenario (models and sources: docs/reference/actuation-and-wind.md).
 
 Both default to still air: `aerodynamics.enabled: false` and a wind of zero with no gusts and no
 turbulence, so a scenario without these sections flies exactly as before.

@@ -43,7 +43,7 @@ class IntegralGains(Strict):
     h_R0: NonNegativeFloat = 0.1
     h_xi: NonNegativeFloat = 0.1
     # No effect: c_q weights e_qi in a term of the Delta_bar_xi law that the (q_i q_i^T) projection
-    # annihilates, so the code leaves the term out (docs/equations.md, reading 3). Accepted so that
+    # annihilates, so the code leaves the term out (docs/reference/equations.md, reading 3). Accepted so that
     # the paper's gain list reads as a scenario.
     c_q: NonNegativeFloat = 0.01
 
@@ -75,7 +75,7 @@ class CableGains(Strict):
     # Saturation of the direction correction -kq e_q - kw e_w as a vector, rad/s^2; 0 = none. The
     # default 5 (about g/2 of lateral acceleration asked of a quadrotor on a 1 m cable) keeps a light
     # payload's quadrotors from turning over when it is pushed: without it a steady 2 N push on
-    # hover's 1 kg payload diverged the baseline in 2.1 s (docs/reproduction.md, the cable level).
+    # hover's 1 kg payload diverged the baseline in 2.1 s (docs/results/reproduction.md, the cable level).
     max_correction: NonNegativeFloat = 5.0
     # Fastest turn of the commanded cable direction q_d, rad/s; 0 = none (q_d follows mu_d at once).
     max_direction_rate: NonNegativeFloat = 0.0
@@ -109,7 +109,7 @@ class NetworkConfig(Strict):
     """RBF networks of the adaptive-neuro controller (Eqs. 4-6, 11-12). Centres and widths are not
     given in the paper (only b_k in [1, 2]). `layout: rule` (the default) puts each family's
     centres on a ring whose radius follows from the first level's gains, so that near zero error a
-    network adds at most `stiffness_fraction` of the PD loop's own stiffness (docs/reproduction.md,
+    network adds at most `stiffness_fraction` of the PD loop's own stiffness (docs/results/reproduction.md,
     "the centre rule"); `layout: grid` is the shared notes' reading, centres k (1, 1) about 0 with
     widths spread over [1, 2]. Explicit `centers` / `widths` override both."""
 
@@ -132,7 +132,7 @@ class NetworkConfig(Strict):
     # Deviation (not in the paper): sigma-modification leakage on the weight laws, per axis,
     # W_bar_dot = gamma (s hbar - sigma W_bar) (Eqs. 11-12 plus -gamma sigma W_bar). 0 = the paper.
     # The default 1e-4 (a time constant 1 / (gamma sigma) of 2-100 s at the default gammas) bounds
-    # the weights' drift in long runs (docs/reproduction.md, "Long runs").
+    # the weights' drift in long runs (docs/results/reproduction.md, "Long runs").
     sigma_x: tuple[NonNegativeFloat, NonNegativeFloat, NonNegativeFloat] = (1e-4, 1e-4, 1e-4)
     sigma_R: tuple[NonNegativeFloat, NonNegativeFloat, NonNegativeFloat] = (1e-4, 1e-4, 1e-4)
 
@@ -174,13 +174,13 @@ class AdaptationConfig(Strict):
     gate_tension_fraction: Annotated[float, msgspec.Meta(ge=0, le=1)] = 0.3
     gate_hold_s: Annotated[float, msgspec.Meta(ge=0, le=60)] = 0.5
     # While the gate is closed the networks also keep their last output, instead of evaluating their
-    # frozen weights at errors the model no longer explains. Off by default (docs/reproduction.md,
+    # frozen weights at errors the model no longer explains. Off by default (docs/results/reproduction.md,
     # the ablation).
     gate_holds_output: bool = False
     # Deviation (not in the paper): pseudo-control hedging. The networks and estimate laws learn from
     # the error the achievable wrench leaves, not the part the allocation could not deliver
     # (first_level.hedged_errors). It changes nothing while the allocation's bounds stay inactive
-    # (docs/reproduction.md, the ablation).
+    # (docs/results/reproduction.md, the ablation).
     hedging: bool = True
     s_m: NonNegativeFloat = 0.01
     s_J: NonNegativeFloat = 0.01
@@ -197,14 +197,14 @@ class AdaptationConfig(Strict):
     # Deviation (not in the paper): sigma-modification leakage of the estimates toward the reference
     # model, m_bar_dot = (Eq. 9) - sigma_m (m_bar - m0'), J_bar_dot = (Eq. 10) - sigma_J (J_bar - J0')
     # (1/s). 0 = the paper. The default sigma_J 0.05 (20 s) keeps the inertia estimates off their
-    # bounds in long runs (docs/reproduction.md, "Long runs").
+    # bounds in long runs (docs/results/reproduction.md, "Long runs").
     sigma_m: NonNegativeFloat = 0.0
     sigma_J: NonNegativeFloat = 0.05
 
 
 class ControllerConfig(Strict):
     # A built-in (`baseline`, `adaptive_neuro`) or a declared or registered controller of your own,
-    # by name or import path (sandbox/control/registry.py, docs/your-controller.md).
+    # by name or import path (sandbox/control/registry.py, docs/guides/your-controller.md).
     name: str = "baseline"
     # A controller of your own takes its settings here, validated by its Settings struct; the
     # built-ins take theirs from the sections below and refuse this one.

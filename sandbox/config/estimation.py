@@ -1,5 +1,5 @@
 """Estimation section of a scenario: from the measurements to the state the controller reads
-(`sandbox.estimation`, docs/sensing-and-estimation.md).
+(`sandbox.estimation`, docs/reference/sensing-and-estimation.md).
 
 `model: ideal` passes the plant's true state through even while the sensors run (so sensing and
 estimation can be studied apart; without sensors the estimator is not called at all). `filter` runs
@@ -49,7 +49,7 @@ class EstimationConfig(Strict):
 
     model: Literal["ideal", "filter"] = "ideal"
     # Constant acceleration: on the logged truth of figure8 and paper_group_b_cable it halved the
-    # velocity errors of the best constant-velocity tuning (docs/sensing-and-estimation.md).
+    # velocity errors of the best constant-velocity tuning (docs/reference/sensing-and-estimation.md).
     translation: TranslationModel = msgspec.field(default_factory=ConstantAccelerationModel)
     # Payload attitude: constant body angular velocity driven by white angular acceleration.
     payload_angular_acceleration_psd_rad2_s3: Psd = 0.03

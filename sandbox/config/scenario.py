@@ -1,6 +1,6 @@
 """The scenario: everything one run needs, validated from YAML into typed, frozen structs.
 
-docs/scenarios.md documents every field. Sizes that depend on each other (one cable length and one
+docs/reference/scenarios.md documents every field. Sizes that depend on each other (one cable length and one
 attachment point per quadrotor) and rates that must divide are checked in `validate_consistency`,
 so every error names its field path.
 """
@@ -59,7 +59,7 @@ class CablesConfig(Strict):
     # cable that can go slack but not stretch: two light links on a prismatic joint along the
     # cable, held at most at full length by the joint's velocity motor, which the plant switches
     # before every physics step (a Bullet joint limit let two or three cables run past it;
-    # sandbox/plant/cables.py, docs/plant.md). PyBullet plant only.
+    # sandbox/plant/cables.py, docs/reference/plant.md). PyBullet plant only.
     model: Literal["rod", "slack"] = "rod"
     # Breaking tension per cable (one value for all, or one per cable); None: unbreakable.
     max_tension_N: PositiveFloat | list[PositiveFloat] | None = None
@@ -97,7 +97,7 @@ class DelayConfig(Strict):
 
 
 class LogConfig(Strict):
-    """What `log.npz` keeps (docs/log-format.md). The metrics in metrics.json always see every
+    """What `log.npz` keeps (docs/reference/log-format.md). The metrics in metrics.json always see every
     control step, whatever is kept here.
 
     rate_hz: keep every (control_hz / rate_hz)-th row (it must divide rates.control_hz), plus the
@@ -122,7 +122,7 @@ class Scenario(Strict):
     trajectory: TrajectoryConfig = HoverConfig()
     disturbances: DisturbanceConfig = DisturbanceConfig()
     divergence: DivergenceConfig = DivergenceConfig()
-    # Realistic stages (docs/actuation-and-wind.md); the defaults are the ideal ones.
+    # Realistic stages (docs/reference/actuation-and-wind.md); the defaults are the ideal ones.
     actuation: ActuationConfig = ActuationConfig()
     aerodynamics: AerodynamicsConfig = AerodynamicsConfig()
     wind: WindConfig = WindConfig()

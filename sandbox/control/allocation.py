@@ -25,7 +25,7 @@ mu_id is the force cable i must exert ON THE PAYLOAD (world frame).
   relative eps of wrench error. Why eps = 1e-3 and not smaller: when every vertical pull sits at
   t_min (a gust lifting the payload), the horizontal forces that sum to zero are free, and with
   eps = 1e-6 the active-set iterations stopped anywhere among them (round-off of the KKT solve):
-  q_d went to the cone's edge on a 0.02 N horizontal demand (docs/reproduction.md, the gust).
+  q_d went to the cone's edge on a 0.02 N horizontal demand (docs/results/reproduction.md, the gust).
 """
 
 from __future__ import annotations

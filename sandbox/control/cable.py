@@ -11,7 +11,7 @@ q_id = -mu_id / |mu_id|. Because -[q]x^2 = I - q q^T, the sum simplifies to
     u_i = mu_i + m_i a_i + m_i l_i (|omega_i|^2 q_i + q_i x c_i),
     c_i = -kq e_qi - kw e_wi - (q_i . omega_id) q_i_dot - [q_i]x^2 omega_id_dot.
 
-Choices, each documented in docs/reproduction.md with its evidence:
+Choices, each documented in docs/results/reproduction.md with its evidence:
 - `cable.max_direction_rate` (rad/s, 0 = off) limits how fast the commanded direction q_id may
   turn: it moves toward -mu_id / |mu_id| along the great circle by at most that rate times dt per
   step, and pulls with |mu_id| along it. A wrench that swings q_id faster than a quadrotor can
@@ -20,7 +20,7 @@ Choices, each documented in docs/reproduction.md with its evidence:
   in the last step, q_id,prev x q_id / dt (of the raw direction it made the group A baseline
   diverge in 0.23 s: it differentiates the wrench's noise). omega_id_dot is zero. (An analytic
   omega_id, from the first level's closed-loop wrench rate, diverged every group in 0.2-0.7 s and
-  was removed; docs/reproduction.md.)
+  was removed; docs/results/reproduction.md.)
 - a_i uses the reference payload accelerations (x0d_ddot, and the body-frame reference angular
   acceleration), not measured ones, which would need differentiated velocities (notes, ambiguity 5).
 - `cable.max_correction` (rad/s^2, 0 = off) saturates |c_i| as a vector: a commanded tension near

@@ -7,9 +7,9 @@ One kernel serves both controllers of the paper's Section V:
 - the adaptive-neuro control: the same equations with the estimates m0_bar, J0_bar moving by
   Eqs. 9-10 and the RBF networks phi_bar_x, phi_bar_R of Eqs. 5-6 learning by Eqs. 11-12.
 Each part is switched by a flag in the scalar parameters, so each can be turned off in turn
-(the ablation of docs/reproduction.md).
+(the ablation of docs/results/reproduction.md).
 
-Eq. numbers are those the paper's LaTeX source compiles to (docs/equations.md). The paper defines
+Eq. numbers are those the paper's LaTeX source compiles to (docs/reference/equations.md). The paper defines
 the first level element by element ("the j-th element", Notation 1), and so does this code: j runs
 over the three axes (world axes e_j for translation, payload body axes b_0j for rotation).
 
@@ -136,7 +136,7 @@ def first_level(x0, v0, R0, Omega0, q, tension, x_d, v_d, a_d, R_d, Omega_d, Ome
 @jit
 def hedged_errors(e_x, e_v, e_R, e_Om, p, p3, mem3, dt):
     """The learning errors (e - e_h): pseudo-control hedging (Johnson & Calise) in error form
-    (docs/equations.md, "Hedging"). When the allocation cannot deliver the commanded wrench, the
+    (docs/reference/equations.md, "Hedging"). When the allocation cannot deliver the commanded wrench, the
     payload accelerates less than Eqs. 7-8 ask by nu = (Delta F / m_bar, Delta M / J_bar) per axis.
     The hedge states follow the error dynamics the PD law gives that shortfall,
 
@@ -227,7 +227,7 @@ def outside_dead_zone(e_x, e_v, e_R, e_Om, p, p3, mem3):
 def adapt(s_x, e_Om, U_x, U_R, h_x, h_R, p, p3, mem3, W, dt, active_x, active_R):
     """One Euler step of the estimate laws (Eqs. 9-10) and the weight laws (Eqs. 11-12).
 
-    Options that are not in the paper (docs/reproduction.md lists them, and which are on by default):
+    Options that are not in the paper (docs/results/reproduction.md lists them, and which are on by default):
     the hard bound (clip to [minimum, maximum], Fig. 3's caption read literally), and
     sigma-modification leakage, toward the reference model for the estimates
     (- sigma (m_bar - m0')) and toward zero for the weights (- gamma sigma W_bar, with the current

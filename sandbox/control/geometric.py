@@ -49,7 +49,7 @@ class ControllerModel:
 
 
 def telemetry_layout(n: int) -> Layout:
-    """What the controller logs every control step (docs/log-format.md)."""
+    """What the controller logs every control step (docs/reference/log-format.md)."""
     return Layout([
         ("F_d", (3,)), ("M_d", (3,)),  # payload wrench, world / payload body frame (Eqs. 13-14)
         ("e_x0", (3,)), ("e_v0", (3,)), ("e_R0", (3,)), ("e_Omega0", (3,)),  # Notation 1
@@ -347,7 +347,7 @@ def mass_rates(cfg, gravity: float) -> np.ndarray:
     U_z = m_bar g, so Eq. 9 integrates E_z^T P B with the gain k = (m0' g)^2 / eta_z, which adds k P_22
     of stiffness to kp_z (like a network, networks_rings); eta_z is the smallest value that keeps
     k P_22 <= adaptation.vertical_stiffness_fraction kp_z. Horizontally U_x carries no weight to learn
-    from; a faster law there ratchets the estimate up on any error (docs/reproduction.md)."""
+    from; a faster law there ratchets the estimate up on any error (docs/results/reproduction.md)."""
     ad, pay = cfg.adaptation, cfg.payload
     if ad.eta_m is not None:
         return np.broadcast_to(np.asarray(ad.eta_m, dtype=float), (3,)).copy()
@@ -396,7 +396,7 @@ def allocation_bounds(alloc, model: ControllerModel, reference_mass: float) -> n
     t_min: a fraction of the static share m0' g / n of the controller's reference payload; t_max:
     the scenario's value or none (the thrust limit is enforced at the attitude level: a bound
     derived from it, 32.6 N here, made group B diverge at 8 s when it shifted the pull of the
-    overloaded cable onto the others; docs/reproduction.md). Both act on the vertical component
+    overloaded cable onto the others; docs/results/reproduction.md). Both act on the vertical component
     mu_z; the upper one as t_max cos(hover angle), so a cable at its hover angle may pull t_max."""
     n = model.rho.shape[0]
     bounds = np.zeros(al.N_BOUNDS)

@@ -5,7 +5,7 @@ hbar^[k](x) = exp(-|x - c_k|^2 / (2 b_k^2)),  k = 1..l     (Eq. 5)
 
 One network per axis j; inputs are 2-vectors. The weights start at zero: no pre-training (Sec. I).
 The paper gives neither centres nor widths (only b_k in [1, 2]); `default_centers`,
-`default_widths` and the ring layouts are readings, documented in docs/reproduction.md.
+`default_widths` and the ring layouts are readings, documented in docs/results/reproduction.md.
 """
 
 from __future__ import annotations
@@ -66,5 +66,5 @@ def ring_for_gain(neurons: int, width: float, gain: float) -> float:
 
 def gain_at_zero(centers, widths) -> float:
     """sum_k hbar_k(0)^2: near zero error a network with rate gamma adds gamma times this as an
-    integral (translational) or stiffness (rotational) gain (docs/reproduction.md, the centre rule)."""
+    integral (translational) or stiffness (rotational) gain (docs/results/reproduction.md, the centre rule)."""
     return float(sum(math.exp(-(cx * cx + cy * cy) / (2.0 * b * b)) ** 2 for (cx, cy), b in zip(centers, widths)))

@@ -1,8 +1,8 @@
-"""Controllers by the name a scenario or `--controller` gives (docs/your-controller.md).
+"""Controllers by the name a scenario or `--controller` gives (docs/guides/your-controller.md).
 
 A name is one of:
 - a built-in controller: `baseline`, `adaptive_neuro` (their settings are the controller sections
-  of the scenario: docs/scenarios.md);
+  of the scenario: docs/reference/scenarios.md);
 - a controller an installed package declares under the entry-point group `cable_sandbox.controllers`
   (name = "module.path:ClassName"), named by the entry point's name or by its import path;
 - a class registered from Python with `register_controller` (a script, a notebook, a test).
@@ -71,7 +71,7 @@ def is_known(name: str) -> bool:
 
 def allowed_text(quoted: bool = True) -> str:
     return (", ".join(f"'{n}'" if quoted else n for n in controller_names())
-            + " (or the import path of a declared or registered controller: docs/your-controller.md)")
+            + " (or the import path of a declared or registered controller: docs/guides/your-controller.md)")
 
 
 def controller_class(name: str) -> type:
@@ -100,7 +100,7 @@ def build_controller(cfg, model, control_dt: float):
 
 def settings_of(cls: type, settings: dict):
     """`controller.settings` as the class's Settings struct; ConfigError naming the field."""
-    try:  # every controller class declares its Settings struct (the template, docs/your-controller.md)
+    try:  # every controller class declares its Settings struct (the template, docs/guides/your-controller.md)
         return convert(settings, cls.Settings)
     except ConfigError as exc:
         raise ConfigError(f"controller.settings.{exc.field}" if exc.field else "controller.settings",
@@ -116,7 +116,7 @@ def check_controller(cfg) -> None:
     if is_builtin(name):
         if cfg.settings:
             raise ConfigError("controller.settings", f"'{name}' takes its settings from the controller sections "
-                              "(docs/scenarios.md); controller.settings is for a controller of your own (allowed "
+                              "(docs/reference/scenarios.md); controller.settings is for a controller of your own (allowed "
                               "here: {})")
         return
     settings_of(controller_class(name), cfg.settings)

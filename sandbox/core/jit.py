@@ -2,7 +2,7 @@
 
 The per-step path (plant read-out arithmetic, the control levels, the divergence check, the log row)
 is compiled, because one CPython call on a 3-vector costs about a microsecond, more than the
-arithmetic inside it (docs/performance.md). The first run compiles and caches; later runs, and
+arithmetic inside it (docs/results/performance.md). The first run compiles and caches; later runs, and
 sweep worker processes, load the cache. With NUMBA_DISABLE_JIT=1 the same source runs as plain
 Python and numpy: that is the readable reference for debugging, and what the kernel tests compare
 the compiled code against.

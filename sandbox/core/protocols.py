@@ -75,7 +75,7 @@ class Estimator(Protocol):
 
 @runtime_checkable
 class Controller(Protocol):
-    """A controller of the whole team (the template: docs/your-controller.md).
+    """A controller of the whole team (the template: docs/guides/your-controller.md).
 
     Inputs each control step: t (s), the estimated state row (state_layout: payload pose and
     velocities, each quadrotor's pose and body rates, cable directions q_i and rates omega_i) and

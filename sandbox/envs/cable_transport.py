@@ -1,5 +1,5 @@
 """`CableTransportEnv`: a gymnasium.Env over the same Runner, plant, stages, disturbances and
-metrics as every `sandbox run` (docs/envs.md is the user's page).
+metrics as every `sandbox run` (docs/guides/envs.md is the user's page).
 
 One env step holds the action for `action_repeat` control steps of the Runner. Each episode is a
 new assembly of the scenario (plant, controller, sources), with the episode's seed as the
@@ -50,7 +50,7 @@ def observation_layout(n: int, tensions: bool) -> Layout:
 
 
 class CableTransportEnv(gym.Env):
-    """Quadrotors carrying a cable-suspended payload, from any scenario file (docs/envs.md).
+    """Quadrotors carrying a cable-suspended payload, from any scenario file (docs/guides/envs.md).
 
     scenario: a YAML path (looked up as `sandbox run` does) or a mapping; controller, overrides:
     as for sandbox.api.make_runner. The other keyword arguments are sandbox.envs.options.EnvOptions
@@ -224,7 +224,7 @@ class CableTransportEnv(gym.Env):
         self.runner = None
 
     def _set_limits(self, a) -> None:
-        """The affine maps from [-1, 1] to the actuator's ranges (docs/envs.md)."""
+        """The affine maps from [-1, 1] to the actuator's ranges (docs/guides/envs.md)."""
         lo, hi, m_max = a.actuator.limits()
         self._thrust_mid, self._thrust_half = 0.5 * (lo + hi), 0.5 * (hi - lo)
         self._moment_max = np.array(m_max)
@@ -282,7 +282,7 @@ class CableTransportEnv(gym.Env):
             obs[m + REFERENCE_LAYOUT.size:] = truth[m:m + self.n]
         out = obs.copy()
         if self._ended and not np.isfinite(out).all():
-            out[~np.isfinite(out)] = 0.0  # a diverged state: keep the learner's arithmetic finite (docs/envs.md)
+            out[~np.isfinite(out)] = 0.0  # a diverged state: keep the learner's arithmetic finite (docs/guides/envs.md)
         if self.options.observation == "dict":
             return {name: self.observation_layout.view(out, name).copy() for name, _ in self.observation_layout.fields}
         return out

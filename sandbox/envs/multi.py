@@ -1,5 +1,5 @@
 """`CableTransportParallelEnv`: PettingZoo's ParallelEnv with one agent per quadrotor, over one
-CableTransportEnv (the same Runner, episode, seeds and reward; docs/envs.md).
+CableTransportEnv (the same Runner, episode, seeds and reward; docs/guides/envs.md).
 
 Agent "quad_i" acts on its own quadrotor: `wrench` [thrust, M_x, M_y, M_z] or `rotors` (its four
 rotor speeds), normalised as in the single-agent env. It observes the payload (x0, v0, R0, Omega0),

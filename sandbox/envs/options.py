@@ -1,6 +1,6 @@
 """The environment's own options (keyword arguments of CableTransportEnv), validated like a
 scenario section: a bad value is a ConfigError naming the option and the allowed values.
-docs/envs.md documents each one."""
+docs/guides/envs.md documents each one."""
 
 from __future__ import annotations
 
@@ -34,7 +34,7 @@ class EnvOptions(Strict):
     tensions: bool = False  # add the true cable tensions (n,) to the observation
     action_repeat: Annotated[int, msgspec.Meta(ge=1, le=10000)] = 1  # control steps per env step
     # residual action scales; null: a quarter of the controller's reference payload weight, and
-    # that force at the attachment radius (docs/envs.md)
+    # that force at the attachment radius (docs/guides/envs.md)
     residual_force_N: PositiveFloat | None = None
     residual_moment_Nm: PositiveFloat | None = None
     record: bool = False  # keep the run's log, for save(); off by default (memory in long training)

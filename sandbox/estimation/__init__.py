@@ -4,7 +4,7 @@
 `estimate(truth, measurements)` is called once per control step, after the sensors' `measure`, with
 the true state row and that step's `sandbox.core.measurements.Measurements`; it returns a new numpy row
 in `sandbox.core.state.state_layout(n)`. `IdealEstimator` returns the truth (sensing on, estimation off);
-`KinematicFilter` (filter.py) never reads it. docs/sensing-and-estimation.md has the equations.
+`KinematicFilter` (filter.py) never reads it. docs/reference/sensing-and-estimation.md has the equations.
 """
 
 from __future__ import annotations

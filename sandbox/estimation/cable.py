@@ -8,7 +8,7 @@ With d_i = x0 + R0 rho_i - x_i, the vector from quadrotor i to its attachment po
 
 the definitions the plants' read-out uses (sandbox/plant), so noiseless poses give the plant's q_i
 and omega_i exactly, slack cable or not. The filtering is that of the poses they come from: the
-Kalman filters of x0, v0, x_i, v_i and of R0, Omega0 (docs/sensing-and-estimation.md says why no
+Kalman filters of x0, v0, x_i, v_i and of R0, Omega0 (docs/reference/sensing-and-estimation.md says why no
 separate filter on q_i is added).
 """
 

@@ -1,5 +1,5 @@
 """Cable tensions from each quadrotor's specific force and its commanded thrust, for the adaptation
-gate (docs/sensing-and-estimation.md, "Cable tension").
+gate (docs/reference/sensing-and-estimation.md, "Cable tension").
 
 Quadrotor i is pulled along q_i (toward its attachment point) by its cable, so its specific force
 s_i = a_i + g e3 (world frame) obeys

@@ -1,1 +1,1 @@
-"""Examples of your own stages, declared in pyproject.toml (docs/your-controller.md)."""
+"""Examples of your own stages, declared in pyproject.toml (docs/guides/your-controller.md)."""

@@ -1,4 +1,4 @@
-"""An example controller of your own (docs/your-controller.md walks through it).
+"""An example controller of your own (docs/guides/your-controller.md walks through it).
 
 Each quadrotor flies to where its cable holds the payload at the reference: the point
 x_i* = x0_ref + R0_ref rho_i - l_i q_i0 (q_i0: its cable direction at the first step), with a PD

@@ -1,5 +1,5 @@
 """The cables of the PyBullet plant: how each is built, and what the slack and breaking models do
-between physics steps (docs/plant.md, "Slack and breaking cables").
+between physics steps (docs/reference/plant.md, "Slack and breaking cables").
 
 `rod`: one light rigid rod with a point-to-point constraint at each end (taut or in compression).
 `slack`: two light links, half the rod mass each, on a prismatic joint along the cable. The joint
@@ -10,7 +10,7 @@ mass and transverse inertia m l^2 / 12.
 The one-sided bound s <= 0 is not a Bullet joint limit: in pybullet 3.2.7 a prismatic limit (set
 with changeDynamics or from a URDF) held one cable, but with two or three cables on one payload the
 joints ran past it by millimetres to centimetres, with either solver and any iteration count
-(docs/plant.md). The joint's velocity motor, which the solver meets exactly together with the
+(docs/reference/plant.md). The joint's velocity motor, which the solver meets exactly together with the
 point-to-point constraints, is the bound instead: `CableStatus.before_step` switches it on (target
 velocity -s/dt: full length at the end of the step) when the cable would pass full length within
 the step, and off once holding the length would need a push, so a taut cable pulls and never pushes.
@@ -32,7 +32,7 @@ ORIGIN = (0.0, 0.0, 0.0)
 MAX_FORCE = 1e7  # PyBullet caps a user constraint at 500 N by default; a cable has no such limit
 # A cable counts as slack once it is this much shorter than l_i, and as taut again once it is back
 # within TAUT_WITHIN_M of l_i. A taut cable holds its length to about 1e-5 mm static and below
-# 0.01 mm swinging (docs/plant.md), so solver noise never reads as slack; the 10x band between the
+# 0.01 mm swinging (docs/reference/plant.md), so solver noise never reads as slack; the 10x band between the
 # two thresholds keeps a cable that is just letting go from counting many times.
 SLACK_BELOW_M = 1e-4
 TAUT_WITHIN_M = 1e-5

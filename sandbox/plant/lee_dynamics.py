@@ -22,7 +22,7 @@ omega_i' = q_i x (a_i - u_i / m_i) / l_i with a_i = x0'' + g e3 + R0 (Omega0'^ +
 quadrotor's J_i Omega_i' = M_i - Omega_i x J_i Omega_i (Eq. 1, diagonal J_i).
 
 The arithmetic is on Python floats: for n = 3 it costs about half of the same equations in numpy
-over (n, 3) arrays, whose ~85 calls of ~1 us each dominate (docs/analytic-plant.md).
+over (n, 3) arrays, whose ~85 calls of ~1 us each dominate (docs/reference/analytic-plant.md).
 
 State layout (a flat list): x_c, v_c (3 each), q_i, omega_i (3n each), the n + 1 rotations R0,
 R_1..R_n (9 each, row-major), the n + 1 body rates Omega0, Omega_1..Omega_n (3 each).

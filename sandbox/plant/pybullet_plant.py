@@ -6,14 +6,14 @@ a rod is what Lee 2018's massless inextensible cable is in tension, and it reads
 when pushed). `cable_model="slack"` gives cables that can go slack, and `max_tension` cables that
 break (sandbox/plant/cables.py). The constraint solver is chosen by the scenario; Dantzig is the
 default because it keeps the rods at their length to micrometres and is faster than PGS here
-(docs/plant.md has the numbers).
+(docs/reference/plant.md has the numbers).
 
 The plant is the truth stage of the loop (sandbox/core/protocols.py): `read` fills the state row, `apply`
 takes the body-frame wrenches to hold, `step` advances. Time advances only through `step`. The held
 wrench is applied again before every physics step, because PyBullet clears external forces after
 each one. The logged tension is the constraint force PyBullet reports after a step: the force of
 the physics step just taken, so it describes the interval [t - dt, t] (the analytic plant reports
-the instantaneous tension at t; docs/analytic-plant.md compares the two).
+the instantaneous tension at t; docs/reference/analytic-plant.md compares the two).
 """
 
 from __future__ import annotations
@@ -149,7 +149,7 @@ class PyBulletPlant:
     def step(self, count: int) -> None:
         """`count` physics steps. PyBullet clears external forces after each one, so the held wrench
         is applied again before every step: two calls per body, with positional arguments (passing
-        physicsClientId by keyword costs ~0.2 us more per call here, docs/performance.md)."""
+        physicsClientId by keyword costs ~0.2 us more per call here, docs/results/performance.md)."""
         if self._cables_active or self._table is not None:
             return self._step_with_cables(count)
         c = self.client

@@ -2,7 +2,7 @@
 deterministic NPZ file.
 
 Channels (K logged steps, n quadrotors; frames as in sandbox.core.conventions) are listed in
-docs/log-format.md. The file holds no wall-clock data and is written with fixed zip timestamps, so
+docs/reference/log-format.md. The file holds no wall-clock data and is written with fixed zip timestamps, so
 the same scenario and seed give a byte-identical `log.npz` (its SHA-256 is a regression check).
 
 Memory. The runner writes each row straight into the current chunk (a (CHUNK_ROWS, width) float64

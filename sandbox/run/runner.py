@@ -10,7 +10,7 @@ pays nothing for the stages it does not use.
 References and disturbances are pure functions of time, sampled a block of steps at a time as
 numpy arrays; a step takes its rows by index. The arithmetic of every stage is compiled
 (sandbox/core/jit.py); what runs in Python per step is the PyBullet calls and the glue between kernels
-(docs/performance.md has the split).
+(docs/results/performance.md has the split).
 """
 
 from __future__ import annotations

@@ -4,7 +4,7 @@
 `sandbox.core.state.state_layout(n)`) and returns that step's `sandbox.core.measurements.Measurements`:
 the motion-capture sample delivered at this step (if any), the gyros' latest readings and, with
 `mocap_imu`, the accelerometers'. Models and equations: sandbox/sensing/mocap.py, gyro.py,
-accel.py and docs/sensing-and-estimation.md.
+accel.py and docs/reference/sensing-and-estimation.md.
 `sensing.model: ideal` builds no sensors (`build_sensors` returns None): the controller then reads
 the truth and no estimator runs.
 """
