@@ -21,6 +21,7 @@ from sandbox.config.randomize import RandomizeConfig
 from sandbox.config.sensing import SensingConfig
 from sandbox.config.trajectory import HoverConfig, TrajectoryConfig
 from sandbox.config.types import NonNegativeFloat, PositiveFloat, PositiveVec3, Strict, Vec3
+from sandbox.core.conventions import STANDARD_GRAVITY
 from sandbox.core.errors import ConfigError
 
 
@@ -78,7 +79,7 @@ class PlantConfig(Strict):
     integrator: Literal["rk4", "ode3"] = "rk4"
     solver: Literal["dantzig", "pgs"] = "dantzig"
     solver_iterations: Annotated[int, msgspec.Meta(ge=1, le=1000)] = 50
-    gravity_mps2: NonNegativeFloat = 9.81
+    gravity_mps2: NonNegativeFloat = STANDARD_GRAVITY
 
 
 class DivergenceConfig(Strict):

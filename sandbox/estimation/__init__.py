@@ -16,6 +16,7 @@ import numpy as np
 from sandbox.config.estimation import ConstantVelocityModel, EstimationConfig
 from sandbox.config.sensing import SensingConfig
 from sandbox.estimation.filter import FilterParams, KinematicFilter
+from sandbox.core.conventions import STANDARD_GRAVITY
 from sandbox.core.layout import Layout
 from sandbox.core.measurements import Measurements
 
@@ -31,7 +32,7 @@ class IdealEstimator:
 
 
 def filter_params(est: EstimationConfig, sensing: SensingConfig, control_hz: int,
-                  gravity_mps2: float = 9.81, quad_mass: tuple = (), rest_thrust: tuple = ()) -> FilterParams:
+                  gravity_mps2: float = STANDARD_GRAVITY, quad_mass: tuple = (), rest_thrust: tuple = ()) -> FilterParams:
     t = est.translation
     cv = isinstance(t, ConstantVelocityModel)
     m, g, a = sensing.mocap, sensing.gyro, sensing.accelerometer
@@ -66,7 +67,7 @@ def filter_params(est: EstimationConfig, sensing: SensingConfig, control_hz: int
 
 
 def build_estimator(est: EstimationConfig, sensing: SensingConfig, layout: Layout, control_hz: int,
-                    rho: np.ndarray, initial_state: np.ndarray, gravity_mps2: float = 9.81,
+                    rho: np.ndarray, initial_state: np.ndarray, gravity_mps2: float = STANDARD_GRAVITY,
                     quad_mass: tuple = (), rest_thrust: tuple = ()) -> IdealEstimator | KinematicFilter | None:
     """None when there are no sensors (sensing.model: ideal): the controller reads the truth.
 

@@ -35,6 +35,7 @@ from numba import njit
 from sandbox.estimation import attitude, so3, translation
 from sandbox.estimation.cable import cable_state
 from sandbox.estimation.tension import TensionObserver
+from sandbox.core.conventions import STANDARD_GRAVITY
 from sandbox.core.layout import Layout
 from sandbox.core.measurements import Measurements
 
@@ -68,7 +69,7 @@ class FilterParams:
     # An IMU on every body (sensing.model mocap_imu): the payload's attitude is then gyro-driven like
     # a quadrotor's, and every body's translation is driven by its accelerometer (translation.py).
     imu: bool = False
-    gravity_mps2: float = 9.81
+    gravity_mps2: float = STANDARD_GRAVITY
     accel_noise_density: float = 0.0  # q_a, (m/s^2)^2 / Hz: reading variance times reading period
     accel_offset_psd: float = 0.0  # q_c, (m/s^3)^2 / Hz: how fast the acceleration offset may drift
     initial_accel_offset_std_mps2: float = 0.0

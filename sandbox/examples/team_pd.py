@@ -16,10 +16,9 @@ import msgspec
 import numpy as np
 
 from sandbox.control.tunables import Tunable, TunableSet
+from sandbox.core.conventions import E3, vee
 from sandbox.core.layout import Layout
 from sandbox.core.state import Command, state_views
-
-E3 = np.array([0.0, 0.0, 1.0])
 
 
 class TeamPDSettings(msgspec.Struct, forbid_unknown_fields=True, kw_only=True, frozen=True):
@@ -30,10 +29,6 @@ class TeamPDSettings(msgspec.Struct, forbid_unknown_fields=True, kw_only=True, f
     kd: Annotated[float, msgspec.Meta(gt=0)] = 5.0  # velocity gain, 1/s
     kR: Annotated[float, msgspec.Meta(gt=0)] = 8.0  # attitude gain, N m / rad (Lee 2010)
     kOmega: Annotated[float, msgspec.Meta(gt=0)] = 1.0  # body-rate gain, N m s / rad
-
-
-def _vee(S: np.ndarray) -> np.ndarray:
-    return np.stack([S[..., 2, 1], S[..., 0, 2], S[..., 1, 0]], axis=-1)
 
 
 class TeamPDController:
@@ -80,7 +75,7 @@ class TeamPDController:
         b2 /= np.linalg.norm(b2, axis=1, keepdims=True)
         Rd = np.stack([np.cross(b2, b3), b2, b3], axis=-1)
         RdT_R = np.swapaxes(Rd, 1, 2) @ R
-        e_R = 0.5 * _vee(RdT_R - np.swapaxes(RdT_R, 1, 2))
+        e_R = 0.5 * vee(RdT_R - np.swapaxes(RdT_R, 1, 2))
         J = self.model.quad_inertia
         moment = -k["kR"] * e_R - k["kOmega"] * Omega + np.cross(Omega, J * Omega)
         thrust = np.einsum("ij,ij->i", u, R[:, :, 2])

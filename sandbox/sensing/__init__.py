@@ -16,6 +16,7 @@ import math
 import numpy as np
 
 from sandbox.config.sensing import SensingConfig
+from sandbox.core.conventions import STANDARD_GRAVITY
 from sandbox.core.layout import Layout
 from sandbox.core.measurements import Measurements
 from sandbox.sensing.accel import Accelerometer
@@ -53,7 +54,7 @@ def latency_steps(latency_s: float, control_hz: int) -> int:
 
 
 def build_sensors(cfg: SensingConfig, layout: Layout, control_hz: int, seed: int,
-                  gravity_mps2: float = 9.81) -> Sensors | None:
+                  gravity_mps2: float = STANDARD_GRAVITY) -> Sensors | None:
     if cfg.model == "ideal":
         return None
     m, g, a = cfg.mocap, cfg.gyro, cfg.accelerometer
