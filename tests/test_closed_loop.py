@@ -55,8 +55,8 @@ def test_other_plants_and_cables_are_deterministic_too(tmp_path, overrides):
 
 def test_unstable_scenario_diverges_with_a_reason_and_keeps_its_log(tmp_path):
     # Lee 2010's attitude gains (kR 8.81 N m, kOmega 2.54 N m s on this vehicle, i.e. 8.81 / J and
-    # 2.54 / J per axis) are too slow for the cable loop above them: the shared notes saw the loop
-    # diverge in 2.3 s. The run must stop as diverged, say why, and keep what it logged.
+    # 2.54 / J per axis) are too slow for the cable loop above them, and the loop diverges within
+    # the 10 s. The run must stop as diverged, say why, and keep what it logged.
     # The cable level's saturated correction (controller.cable.max_correction, default 5 rad/s^2)
     # rescues this loop, so it is switched off here to keep the unstable case.
     J = np.array([0.0820, 0.0845, 0.1377])

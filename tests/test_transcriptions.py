@@ -96,7 +96,7 @@ def test_eqs_15_16_integral_compensations(case):
     """One Euler step of Eqs. 15-16. Eq. 16 is transcribed whole, with its third term
     h_xi / (m_i l_i) [q_i]x (e_wi + c_q e_qi): the kernel leaves that term out because the projection
     (q_i q_i^T) annihilates it, and this transcription checks that it does. Its second term is read
-    as R0 [rho_i]x J0'^-1 e_Omega0 (shared notes, ambiguity 3)."""
+    as R0 [rho_i]x J0'^-1 e_Omega0 (docs/reference/equations.md#a3-the-second-and-third-terms-of-eq-16)."""
     rng = np.random.default_rng(200 + case)
     c = random_controller(rng)
     p, p3 = c.params[FL_AT:CB_AT], c.p3

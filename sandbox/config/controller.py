@@ -43,8 +43,9 @@ class IntegralGains(Strict):
     h_R0: NonNegativeFloat = 0.1
     h_xi: NonNegativeFloat = 0.1
     # No effect: c_q weights e_qi in a term of the Delta_bar_xi law that the (q_i q_i^T) projection
-    # annihilates, so the code leaves the term out (docs/reference/equations.md, reading 3). Accepted so that
-    # the paper's gain list reads as a scenario.
+    # annihilates, so the code leaves the term out
+    # (docs/reference/equations.md#a3-the-second-and-third-terms-of-eq-16). Accepted so that the paper's gain
+    # list reads as a scenario.
     c_q: NonNegativeFloat = 0.01
 
 
@@ -110,8 +111,9 @@ class NetworkConfig(Strict):
     given in the paper (only b_k in [1, 2]). `layout: rule` (the default) puts each family's
     centres on a ring whose radius follows from the first level's gains, so that near zero error a
     network adds at most `stiffness_fraction` of the PD loop's own stiffness (docs/results/reproduction.md,
-    "the centre rule"); `layout: grid` is the shared notes' reading, centres k (1, 1) about 0 with
-    widths spread over [1, 2]. Explicit `centers` / `widths` override both."""
+    "the centre rule"); `layout: grid` is the reading of docs/reference/equations.md#a7-the-rbf-centres-and-widths-of-eq-5,
+    centres k (1, 1) about 0 with widths spread over [1, 2]. Explicit `centers` / `widths` override
+    both."""
 
     translational: bool = True  # the three networks phi_bar_x
     rotational: bool = True  # the three networks phi_bar_R
@@ -147,7 +149,7 @@ class NetworkConfig(Strict):
 class AdaptationConfig(Strict):
     """Adaptive laws of m0_bar and J0_bar (Eqs. 9-10). `bound: soft` is the paper's third branch (a
     decay at rate s m^2/eta above the maximum); `hard` also clips the estimate to [minimum, maximum]
-    (shared notes, ambiguity 4)."""
+    (docs/reference/equations.md#a4-the-upper-bound-of-eqs-9-and-10)."""
 
     enabled: bool = True
     # One value for the three axes, three values, or None: the rule of geometric.mass_rates.

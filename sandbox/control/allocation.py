@@ -4,8 +4,8 @@ mu_id is the force cable i must exert ON THE PAYLOAD (world frame).
 - Eq. 3 of the paper is the minimum-norm solution. For symmetric attachment points it gives
   vertical cables at hover, which puts the quadrotors straight above the attachment points; to let
   cables hang at an angle an internal force is added in the null space of the allocation matrix,
-  so F_d and M_d are reproduced exactly whatever its size (Lee 2018 Sec. IV; shared notes,
-  ambiguity 2). This is the "nominal" allocation.
+  so F_d and M_d are reproduced exactly whatever its size (Lee 2018 Sec. IV;
+  docs/reference/equations.md#a2-eq-3-with-cables-at-an-angle). This is the "nominal" allocation.
 - The nominal allocation knows no limits: a wrench that asks a cable to push, or to pull more
   than its quadrotor can lift, gets it, and the cable level then flips q_d = -mu_d / |mu_d|
   (issue #10's failure chain). With `allocation.bounded` the nominal answer is kept whenever it is

@@ -3,11 +3,12 @@ vector u_i, compiled and vectorised over the cables.
 
 With q_i the unit vector from quadrotor i to its attachment point and a_i the acceleration of that
 point plus g e3 (Eq. 2), the quadrotor must supply
-    u_i_par  = mu_i + m_i l_i |omega_i|^2 q_i + m_i (q_i q_i^T) a_i          (Eq. 2; ENU sign, notes 1)
+    u_i_par  = mu_i + m_i l_i |omega_i|^2 q_i + m_i (q_i q_i^T) a_i          (Eq. 2, ENU sign)
     u_i_perp = m_i l_i [q_i]x (-kq e_qi - kw e_wi - (q_i . w_id) q_i_dot - [q_i]x^2 w_id_dot)
                - m_i [q_i]x^2 a_i                                             (Lee 2018, Sec. IV-C)
 with mu_i = (q_i q_i^T) mu_id, e_qi = q_id x q_i, e_wi = omega_i + [q_i]x^2 omega_id and
-q_id = -mu_id / |mu_id|. Because -[q]x^2 = I - q q^T, the sum simplifies to
+q_id = -mu_id / |mu_id| (the + sign of Eq. 2: docs/reference/equations.md#a1-the-sign-of-eq-2).
+Because -[q]x^2 = I - q q^T, the sum simplifies to
     u_i = mu_i + m_i a_i + m_i l_i (|omega_i|^2 q_i + q_i x c_i),
     c_i = -kq e_qi - kw e_wi - (q_i . omega_id) q_i_dot - [q_i]x^2 omega_id_dot.
 
@@ -22,7 +23,8 @@ Choices, each documented in docs/results/reproduction.md with its evidence:
   omega_id, from the first level's closed-loop wrench rate, diverged every group in 0.2-0.7 s and
   was removed; docs/results/reproduction.md.)
 - a_i uses the reference payload accelerations (x0d_ddot, and the body-frame reference angular
-  acceleration), not measured ones, which would need differentiated velocities (notes, ambiguity 5).
+  acceleration), not measured ones, which would need differentiated velocities
+  (docs/reference/equations.md#a6-the-derivatives-the-cable-and-attitude-levels-take).
 - `cable.max_correction` (rad/s^2, 0 = off) saturates |c_i| as a vector: a commanded tension near
   zero makes q_id swing fast, and an unsaturated correction then asks the quadrotor for an
   acceleration no vehicle has (issue #10's failure chain).

@@ -3,7 +3,7 @@
 One kernel serves both controllers of the paper's Section V:
 - the existing geometric control (Lee 2018 as the paper compares against it): Eqs. 7-8 with the
   estimates held at the reference model m0', J0' and no networks, plus the integral compensations
-  of Eqs. 13-16 (shared notes, ambiguity 6);
+  of Eqs. 13-16 (docs/reference/equations.md#a9-the-existing-geometric-control);
 - the adaptive-neuro control: the same equations with the estimates m0_bar, J0_bar moving by
   Eqs. 9-10 and the RBF networks phi_bar_x, phi_bar_R of Eqs. 5-6 learning by Eqs. 11-12.
 Each part is switched by a flag in the scalar parameters, so each can be turned off in turn
@@ -187,8 +187,9 @@ def integrate_compensations(s_x, e_Om, R0, q, rho, p, p3, mem3, delta_xi, dt):
     """One Euler step of Eqs. 15-16 at the control rate.
 
     Eq. 16's second term is read as R0 [rho_i]x J0'^-1 e_Omega0, the order the Lyapunov proof needs
-    (shared notes, ambiguity 3). Its third term, [q_i]x (e_wi + c_q e_qi), is dropped:
-    (q q^T)[q]x = 0 identically, so it contributes nothing after the projection (c_q has no effect)."""
+    (docs/reference/equations.md#a3-the-second-and-third-terms-of-eq-16). Its third term,
+    [q_i]x (e_wi + c_q e_qi), is dropped: (q q^T)[q]x = 0 identically, so it contributes nothing
+    after the projection (c_q has no effect)."""
     for j in range(3):
         mem3[DELTA_X0, j] += dt * p[H_X0] / p[M_REF] * s_x[j]  # Eq. 15, Delta_bar_x0
         mem3[DELTA_R0, j] += dt * p[H_R0] / p3[J_REF, j] * e_Om[j]  # Eq. 15, Delta_bar_R0

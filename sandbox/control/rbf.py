@@ -37,8 +37,8 @@ def network_output(w, h):
 
 
 def default_centers(neurons: int) -> list[tuple[float, float]]:
-    """Centres k (1, 1) spread symmetrically about 0, k = -(l-1)/2 .. (l-1)/2 (the shared notes'
-    reading; the paper does not give them)."""
+    """Centres k (1, 1) spread symmetrically about 0, k = -(l-1)/2 .. (l-1)/2 (the paper does not
+    give them: docs/reference/equations.md#a7-the-rbf-centres-and-widths-of-eq-5)."""
     half = (neurons - 1) / 2.0
     return [(k - half, k - half) for k in range(neurons)]
 

@@ -119,7 +119,7 @@ class PyBulletPlant:
             inertia_diag = np.asarray(self.payload_inertia) * (mass / self.payload_mass)
         self.payload_mass = float(mass)
         self.payload_inertia = np.asarray(inertia_diag, dtype=float)
-        # Mass and inertia must be given together: inertia alone zeroes the mass (shared notes).
+        # Mass and inertia go together: changeDynamics with localInertiaDiagonal and no mass sets the mass to 0.
         pb.changeDynamics(self.payload, -1, mass=self.payload_mass, localInertiaDiagonal=list(self.payload_inertia),
                           physicsClientId=self.client)
 
