@@ -33,7 +33,7 @@ browser-deps: $(TEST_STAMP)
 	command -v chromium >/dev/null || (apt-get update && DEBIAN_FRONTEND=noninteractive apt-get install -y chromium)
 
 # The browser tests measure latency (slider -> plant <= 100 ms): they run alone after the rest, which
-# runs on every core; beside another worker the simulation thread was once starved to 109 ms.
+# runs on every core, because a test worker beside them can starve the simulation thread past that bound.
 test: $(TEST_STAMP) browser-deps
 	$(PY) -m sandbox.warm
 	$(PY) -m pytest --ignore=tests/test_web_browser.py

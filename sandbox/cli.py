@@ -414,7 +414,7 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--web", action="store_true", help="the web sandbox (group B, x1) with one headless Chromium "
                        "page, one run and then two controllers side by side: real-time factor, scene updates per "
                        "second (server and page), slider-to-plant latency")
-    bench.add_argument("--env", action="store_true", help="the Gymnasium environment (issue #15): env steps per "
+    bench.add_argument("--env", action="store_true", help="the Gymnasium environment: env steps per "
                        "second for 1 env and for one per core (AsyncVectorEnv), against the bare Runner")
     bench.set_defaults(func=cmd_bench)
     sweep = sub.add_parser("sweep", help="a parameter sweep: the cartesian product of a sweep file's axes, "

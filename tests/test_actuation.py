@@ -151,7 +151,7 @@ def test_yaw_gives_way_to_thrust_and_tilt():
     assert 0.0 < got[3] < 0.6
     np.testing.assert_array_equal(act.reduced[0], [False, False, True])
     assert (act.rotor_limit[0] != 0).any()  # yaw took all the room there was
-    # ...and that was all the room: 1 % more yaw no longer fits.
+    # ...and that was all the room: 1 % more yaw does not fit.
     u = np.array([*got[:3], got[3] * 1.01]) @ act.B.T
     assert (u > act.u_hi).any() or (u < act.u_lo).any()
 
@@ -239,8 +239,8 @@ def test_hover_rotor_speeds_match_the_weight_share(n_quads, payload_kg):
 
 
 # ----------------------------------------------------------------------------------- wrench model
-def test_wrench_model_clips_as_the_old_plant_did():
-    """`wrench` is the ideal actuator that used to live in the plant's `hold`: thrust clipped to
+def test_wrench_model_clips_to_the_urdf_limits():
+    """`wrench` is the ideal actuator: thrust clipped to
     [thrust_min, thrust_max] and each moment axis to +-moment_max, NaN passed through to the
     divergence check. Checked bit for bit against that rule written with numpy."""
     from sandbox.plant.urdf_params import read_quadrotor

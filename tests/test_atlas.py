@@ -196,7 +196,7 @@ def test_shipped_atlases_are_valid(path):
     atlas = load_atlas(path)  # every run's scenario is validated
     cells = len(atlas.axes[0].values) * len(atlas.axes[1].values)
     assert len(atlas.sweep.runs) == cells * len(atlas.controllers) * len(atlas.seeds)
-    if path.stem == "group_b_mass_disturbance":  # issue #16's atlas 1
+    if path.stem == "group_b_mass_disturbance":  # docs/results/robustness.md's atlas 1
         assert [a.field for a in atlas.axes] == ["payload.mass_kg", "disturbances.scale"]
         assert (atlas.axes[0].values[0], atlas.axes[0].values[-1], atlas.axes[1].values[-1]) == (0.5, 8.0, 1.5)
         assert cells == 120 and atlas.seeds == [0, 1, 2] and atlas.sweep.duration_s == 20

@@ -4,7 +4,7 @@ Two holes, each closed in `load_scenario` so that every command inherits the fix
 - an override (--duration, --seed, --set, --controller, --plant, a sweep's duration_s or axis, the
   plant.type crosscheck sets itself) must not hide a malformed field of the file: the file is
   validated as written first;
-- an empty file, or one holding only comments, is refused (it used to run the defaults).
+- an empty file, or one holding only comments, is refused (`{}` is the way to run the defaults).
 
 Each case runs `python -m sandbox.cli ...` in a subprocess from a temporary folder, as a user would,
 and expects exit code 2, one line on stderr naming the field, no traceback, and no output folder.
@@ -140,7 +140,7 @@ def test_an_empty_sweep_file_is_refused(text: str, tmp_path: Path):
 
 
 def test_compare_checks_every_controller_before_running_any(tmp_path: Path):
-    """`--controllers baseline,foo` used to fly baseline in full, then fail on foo."""
+    """`--controllers baseline,foo` fails on foo before it flies baseline."""
     scenario = tmp_path / "ok.yaml"
     scenario.write_text("duration_s: 0.1\n")
     line = single_error_line(cli(tmp_path, "compare", scenario, ("--controllers", "baseline,foo")))

@@ -1,5 +1,5 @@
-"""The compiled per-step path against the same source run as plain Python (NUMBA_DISABLE_JIT=1,
-issue #12): the readable reference and the kernels must fly the same run. Both controllers, on
+"""The compiled per-step path against the same source run as plain Python (NUMBA_DISABLE_JIT=1):
+the readable reference and the kernels must fly the same run. Both controllers, on
 circle with the bounded allocation's QP forced active by a low cone, for 0.2 s (100 control
 steps): every logged channel agrees to 1e-9 of its size (LLVM may contract a multiply-add, so
 the two are not bit-identical; a wrong kernel differs by far more)."""

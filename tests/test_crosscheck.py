@@ -1,6 +1,6 @@
 """The PyBullet plant against the analytic plant (Lee 2018's equations), through `sandbox crosscheck`.
 
-The bounds are the issue's: open loop from equilibrium for 1 s, payload position within 5 mm and
+The bounds: open loop from equilibrium for 1 s, payload position within 5 mm and
 attitude within 0.5 deg; closed loop on group A for 20 s, RMS position within 1 cm and attitude
 within 1 deg. The open-loop excitation must move the payload by centimetres and degrees, or
 agreeing to millimetres would say nothing.

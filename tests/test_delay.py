@@ -1,4 +1,4 @@
-"""Command delay (the `delay:` section, issue #13): the actuators receive the command of exactly
+"""Command delay (the `delay:` section): the actuators receive the command of exactly
 `steps` control steps earlier, and the rest command before the first one arrives."""
 
 import numpy as np
@@ -12,8 +12,8 @@ from tests.conftest import SCENARIOS
 def test_k_steps_of_delay_shift_the_applied_commands_by_exactly_k(steps):
     # The controller fits its command into the actuator limits itself (attitude.saturation: vector),
     # so the ideal actuators apply it unchanged: what reaches the plant is the command, only later.
-    # (With 10 steps the moments do reach their limit; a command one ulp above it once made the
-    # actuators' clip differ from the command, attitude.saturate now clips that round-off.)
+    # (With 10 steps the moments do reach their limit; attitude.saturate clips the round-off that
+    # would leave a command one ulp above it, so the actuators' clip leaves the command as it is.)
     _, runner = simulate(SCENARIOS / "circle.yaml", duration=0.4, overrides={"delay.steps": steps})
     ch = runner.log.channels()
     sent, applied = ch["thrust_cmd"], ch["thrust"]

@@ -1,5 +1,5 @@
 """Estimation errors under sensor noise against the Kalman filter's own theory, at the realistic
-settings of issue #13 (the defaults: motion capture at 100 Hz, 1.5 mm and 0.5 deg, 10 ms latency;
+settings (the defaults: motion capture at 100 Hz, 1.5 mm and 0.5 deg, 10 ms latency;
 ADIS16448-class gyros; the default constant-acceleration filter).
 
 Derivation of the expected errors (tests/kalman_theory.py, numpy, one axis at a time): every axis of

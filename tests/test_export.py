@@ -205,7 +205,7 @@ def test_html_export_opens_from_a_file_url_and_shows_the_run(run_dir, tmp_path):
 
 def test_replays_and_videos_draw_the_arm_length_of_the_run_s_quadrotor_urdf(tmp_path):
     """A saved run is drawn with its own quadrotor: the rotors at the URDF's arm length from the
-    centre (0.25 m from a modified URDF), not a constant of the drawing code (issue #11)."""
+    centre (0.25 m from a modified URDF), not a constant of the drawing code."""
     from sandbox.config.load import load_scenario
     from sandbox.plant.urdf_params import resolve_urdf
     from sandbox.report import geometry as geo

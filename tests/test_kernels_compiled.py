@@ -1,4 +1,4 @@
-"""Every compiled kernel against its own source run as plain Python (issue #12), one kernel at a time.
+"""Every compiled kernel against its own source run as plain Python, one kernel at a time.
 
 A subprocess runs short closed-loop simulations with NUMBA_DISABLE_JIT=1, where each kernel is a plain
 function that its callers look up by name, so a recorder in place of every kernel sees every call,

@@ -1,4 +1,4 @@
-"""Regression tests of the paper's comparison groups A, B and C (issues #3 and #10).
+"""Regression tests of the paper's comparison groups A, B and C.
 
 On the payload-only plant (the first level alone, driven by F_d and M_d) the paper's settings are
 used unchanged (scenarios/paper_group_X.yaml: grid centres, eta = 0.01, no dead zone), with the
@@ -73,7 +73,7 @@ def test_cable_plant_both_controllers_stable_with_taut_cables(cable_plant):
     for controller, (result, ch) in runs.items():
         assert result.status.value == "completed", f"{controller}: {result.reason}"
         assert ch["tension"].min() > 0.0, controller  # a rod in compression is not a cable
-        # issue #10: no quadrotor past 60 deg (the lower level's margin)
+        # no quadrotor past 60 deg (the lower level's margin)
         assert result.metrics["tilt_max_deg"] <= 60.0, (controller, result.metrics["tilt_max_deg"])
     ch = runs["adaptive_neuro"][1]
     assert ch["m_bar"].max() <= 6.0 + 1e-12  # Fig. 3's bounds
@@ -82,7 +82,7 @@ def test_cable_plant_both_controllers_stable_with_taut_cables(cable_plant):
 
 def test_cable_plant_ratios_against_the_baseline(cable_plant):
     group, runs = cable_plant
-    if group == "a":  # matched model: adaptation must not cost more than 10 % (issue #10)
+    if group == "a":  # matched model: adaptation must not cost more than 10 %
         assert ratio(runs, "pos_rms_m") <= 1.1 and ratio(runs, "att_rms_deg") <= 1.1
     elif group == "b":
         assert ratio(runs, "pos_rms_m") <= 0.5

@@ -37,7 +37,7 @@ def test_without_the_saturated_correction_the_same_push_turns_a_quadrotor_over()
     assert result.status.value == "diverged" and result.t_end < 5.0, (result.status, result.t_end)
 
 
-GUST = {"cables.model": "slack",  # issue #10: 1.2x the payload's weight upward for 0.3 s, from t = 2 s
+GUST = {"cables.model": "slack",  # a lifting gust: 1.2x the payload's weight upward for 0.3 s, from t = 2 s
         "disturbances.payload_force": [0, 0, [{"type": "expression", "expr": str(1.2 * 1.0 * 9.81), "window": [2.0, 2.3]}]]}
 
 

@@ -1,4 +1,4 @@
-"""The shipped realistic scenarios (issue #13): every realistic stage on, both controllers complete
+"""The shipped realistic scenarios: every realistic stage on, both controllers complete
 them, and the two choices they depend on are shown to matter (each undone in turn)."""
 
 from __future__ import annotations

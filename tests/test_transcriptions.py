@@ -1,5 +1,5 @@
 """The compiled control kernels against a plain numpy transcription of the paper's equations, on
-random states, to 1e-12 (issue #11): Eq. 2 (a_i), Eqs. 4-8 (networks and U_x, U_R), Eqs. 13-14
+random states, to 1e-12: Eq. 2 (a_i), Eqs. 4-8 (networks and U_x, U_R), Eqs. 13-14
 (F_d, M_d) and Eqs. 15-16 (the integral compensations). Each transcription is written once here,
 from the LaTeX source, in matrix form; the kernels are written per axis and per cable, so the
 two share no code. Readings the code documents (docs/reference/equations.md) are used where the paper is

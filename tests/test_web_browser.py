@@ -8,7 +8,7 @@ locally without /usr/bin/chromium or playwright; fails in CI.
    command and applies it at the next control-step boundary, within one 60 Hz frame (17 ms, 8
    control steps) on an idle machine; the rest of the 100 ms is room for two shared cores that also
    run Chromium's software renderer. The page's own part (key event to websocket message) is not
-   bounded: under a load of 9 on two cores the software-rendered page took 3.5 s to send it, so
+   bounded: under a load of 9 on two cores the software-rendered page can take 3.5 s to send it, so
    that part only has to arrive within 10 s.
 2. Refused input (out of range, not a number) gives its message beside the box and leaves the plant
    alone; the page shows its own frame rate; the notices of a diverged run go at Reset.

@@ -1,4 +1,4 @@
-"""Actuation stage: the controller's (f, M) to the body wrench the plant applies (issue #13).
+"""Actuation stage: the controller's (f, M) to the body wrench the plant applies.
 
 `build_actuator` makes the actuator of `actuation.model`; see `actuators.py` for its surface and
 docs/reference/actuation-and-wind.md for the models. The package reads the quadrotor URDF's rotors itself

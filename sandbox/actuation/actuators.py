@@ -30,7 +30,7 @@ from sandbox.core.errors import ConfigError
 
 
 class WrenchActuator:
-    """Today's ideal actuator: the command, clipped to the URDF's limits, for every physics step."""
+    """The ideal actuator: the command, clipped to the URDF's limits, for every physics step."""
 
     model = "wrench"
     rotor_speeds = None

@@ -1,9 +1,9 @@
 """Sensing section of a scenario: what the estimator measures (`sandbox.sensing`).
 
-`model: ideal` (the default) has no sensors: the controller reads the plant's true state, as in
-every scenario before sensing existed. `mocap_gyro` adds motion capture of every body's pose and a
+`model: ideal` (the default) has no sensors: the controller reads the plant's true state, as the
+paper's loop does. `mocap_gyro` adds motion capture of every body's pose and a
 gyroscope on every quadrotor; `estimation` then says what turns the measurements into the state the
-controller reads. The defaults are the realistic settings of issue #13: motion capture at 100 Hz
+controller reads. The defaults are realistic settings: motion capture at 100 Hz
 with 1.5 mm and 0.5 deg noise and 10 ms latency (a Vicon/OptiTrack room), and the ADIS16448 gyro
 figures that RotorS uses as its IMU defaults (rotors_simulator, gazebo_imu_plugin.h). `mocap_imu`
 puts a whole IMU, gyroscope and accelerometer, on every body including the payload: the filter then

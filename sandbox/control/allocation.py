@@ -8,7 +8,7 @@ mu_id is the force cable i must exert ON THE PAYLOAD (world frame).
   docs/reference/equations.md#a2-eq-3-with-cables-at-an-angle). This is the "nominal" allocation.
 - The nominal allocation knows no limits: a wrench that asks a cable to push, or to pull more
   than its quadrotor can lift, gets it, and the cable level then flips q_d = -mu_d / |mu_d|
-  (issue #10's failure chain). With `allocation.bounded` the nominal answer is kept whenever it is
+  (docs/results/reproduction.md). With `allocation.bounded` the nominal answer is kept whenever it is
   inside the bounds (checked at the cost of a few comparisons), and otherwise replaced by the
   closest feasible wrench, a small QP (sandbox/control/qp.py):
 

@@ -21,8 +21,8 @@ that turned them over in 0.65 s).
 
 Saturation (`attitude.saturation`): `vector` keeps the direction of the roll-pitch moment, scaling
 (M_x, M_y) as one vector into the actuator's box, and clips yaw on its own, so a saturated command
-still turns the thrust axis the right way; `per_axis` clips each component (the old behaviour,
-which turns the moment's direction).
+still turns the thrust axis the right way; `per_axis` clips each component,
+which turns the moment's direction.
 """
 
 from __future__ import annotations

@@ -18,16 +18,16 @@ Choices, each documented in docs/results/reproduction.md with its evidence:
   step, and pulls with |mu_id| along it. A wrench that swings q_id faster than a quadrotor can
   follow (a tension falling toward zero under a lifting gust) then asks for a reachable motion.
 - omega_id (`cable.omega_feedforward`): `none` (zero) or `difference`, the rotation that moved q_id
-  in the last step, q_id,prev x q_id / dt (of the raw direction it made the group A baseline
-  diverge in 0.23 s: it differentiates the wrench's noise). omega_id_dot is zero. (An analytic
-  omega_id, from the first level's closed-loop wrench rate, diverged every group in 0.2-0.7 s and
-  was removed; docs/results/reproduction.md.)
+  in the last step, q_id,prev x q_id / dt (of the raw direction it makes the group A baseline
+  diverge in 0.23 s: it differentiates the wrench's noise). omega_id_dot is zero. There is no
+  analytic omega_id: one from the first level's closed-loop wrench rate diverges every group in
+  0.2-0.7 s (docs/results/reproduction.md).
 - a_i uses the reference payload accelerations (x0d_ddot, and the body-frame reference angular
   acceleration), not measured ones, which would need differentiated velocities
   (docs/reference/equations.md#a6-the-derivatives-the-cable-and-attitude-levels-take).
 - `cable.max_correction` (rad/s^2, 0 = off) saturates |c_i| as a vector: a commanded tension near
   zero makes q_id swing fast, and an unsaturated correction then asks the quadrotor for an
-  acceleration no vehicle has (issue #10's failure chain).
+  acceleration no vehicle has (docs/results/reproduction.md, the allocation's failure chain).
 """
 
 from __future__ import annotations

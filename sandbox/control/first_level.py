@@ -207,8 +207,8 @@ def outside_dead_zone(e_x, e_v, e_R, e_Om, p, p3, mem3):
     """Per axis, whether the error is beyond the dead zone (adaptation.dead_zone; True everywhere when
     it is off). Translational: E_xj^T P_j E_xj > DZ_X^[j]; rotational: kR0 e_R^2 + e_Omega^2 > DZ_R^[j],
     both the Lyapunov function's own level (Sec. IV-B). Inside, the estimate and weight laws stop:
-    errors that bounded disturbances and the unmodelled lower levels cause then no longer drive the
-    estimates up (the drift that turned group A over after 48 s)."""
+    errors that bounded disturbances and the unmodelled lower levels cause do not drive the
+    estimates up (without the dead zone that drift turns group A over after 48 s: docs/results/reproduction.md)."""
     active_x = np.ones(3, dtype=np.bool_)
     active_R = np.ones(3, dtype=np.bool_)
     if p[FREEZE_SATURATED] != 0.0 and mem3[LOWER_SATURATED, 0] != 0.0:

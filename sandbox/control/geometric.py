@@ -357,7 +357,7 @@ def mass_rates(cfg, gravity: float) -> np.ndarray:
     return np.array([HORIZONTAL_ETA_M, HORIZONTAL_ETA_M, eta_z])
 
 
-HORIZONTAL_ETA_M = 0.1  # the _cable groups' evidence: 0.03 diverged group B, 0.2 lost its ratio
+HORIZONTAL_ETA_M = 0.1  # eta_m of the horizontal laws; its evidence: docs/results/reproduction.md, "The mass-rate rule"
 RULE_WIDTH = 1.0  # the rule's ring widths: the lower end of the paper's b_k in [1, 2]
 
 

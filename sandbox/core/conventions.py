@@ -27,8 +27,8 @@ _PREV = np.array([2, 0, 1])
 
 
 def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """a x b over the last axis. np.cross costs ~37 us on tiny arrays on this machine; four `take`s
-    cost ~4 us, and per-call overhead, not size, dominates at (n, 3)."""
+    """a x b over the last axis. On tiny arrays np.cross costs about nine times as much as four
+    `take`s (~37 us against ~4 us): per-call overhead, not size, dominates at (n, 3)."""
     return a.take(_NEXT, -1) * b.take(_PREV, -1) - a.take(_PREV, -1) * b.take(_NEXT, -1)
 
 

@@ -1,4 +1,4 @@
-"""Learning environments over the sandbox's Runner (issue #15; docs/guides/envs.md): `CableTransportEnv`
+"""Learning environments over the sandbox's Runner (docs/guides/envs.md): `CableTransportEnv`
 (gymnasium, registered as "sandbox/CableTransport-v0") and `CableTransportParallelEnv`
 (PettingZoo, one agent per quadrotor). Needs the optional extra: pip install -e '.[rl]'."""
 

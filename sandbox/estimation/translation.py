@@ -10,7 +10,7 @@ share one d x d covariance P_b; the means X[b, j] are separate. Exact discretisa
     F(tau) = [[1, tau, tau^2/2], [0, 1, tau], [0, 0, 1]]
     Q(tau) = q [[tau^5/20, tau^4/8, tau^3/6], [tau^4/8, tau^3/3, tau^2/2], [tau^3/6, tau^2/2, tau]]
 
-With an accelerometer on the body (sensing.model mocap_imu) the third state is no longer the body's
+With an accelerometer on the body (sensing.model mocap_imu) the third state is not the body's
 acceleration but the offset c between the measured and the true acceleration (the accelerometer's
 bias turned into the world frame, and whatever drifts with it), and the measured acceleration
 u = R f_meas - g e3 drives the chain: p_dot = v, v_dot = u + c + n_a, c_dot = w_c. Then

@@ -1,5 +1,5 @@
 """The payload alone, driven directly by the first level's wrench: F_d (world) and M_d (payload
-body frame). It isolates the paper's first level from the cable and quadrotor loops (issue #3),
+body frame). It isolates the paper's first level from the cable and quadrotor loops,
 with the disturbances Eq. 1 puts on the payload (sandbox/plant/inputs.py, `payload_wrench`).
 
 So that every controller and the log work unchanged, the plant reports n virtual quadrotors that

@@ -56,7 +56,7 @@ def _fmt(value, digits=4) -> str:
 
 
 def ratio_text(candidate: dict, reference: dict, key: str) -> str:
-    """candidate / reference for one metric; a diverged reference counts as met (issue #3)."""
+    """candidate / reference for one metric; a diverged reference counts as met (the candidate did not do worse)."""
     if reference["status"] != "completed":
         return "baseline diverged (met)"
     if candidate["status"] != "completed":

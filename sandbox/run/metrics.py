@@ -135,7 +135,7 @@ class MetricsAccumulator:
             else:
                 out[name] = figure
         slack = self.slack()
-        # The order of the one-pass figures before this module streamed: slack right after the cables.
+        # metrics.json's key order, kept stable so files diff cleanly: the slack figures after the cables'.
         names = list(out)
         split = names.index("cable_overstretch_max_mm") + 1
         ordered = {k: out[k] for k in names[:split]} | slack | {k: out[k] for k in names[split:]}

@@ -1,5 +1,5 @@
 """Every relative link of the docs and the README leads to a file, every `docs/...` path written
-anywhere in the repository names a file, and every `docs/....md#anchor` names a heading of that
+anywhere in the repository names a file, and every `docs/<page>.md#<anchor>` names a heading of that
 page (GitHub's anchors: lower case, punctuation dropped, spaces to hyphens)."""
 
 import re
