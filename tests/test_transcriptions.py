@@ -1,8 +1,8 @@
 """The compiled control kernels against a plain numpy transcription of the paper's equations, on
-random states, to 1e-12 (issue #11): Eq. 2 (a_i), Eqs. 4-8 (networks and U_x, U_R), Eqs. 13-14
+random states, to 1e-12: Eq. 2 (a_i), Eqs. 4-8 (networks and U_x, U_R), Eqs. 13-14
 (F_d, M_d) and Eqs. 15-16 (the integral compensations). Each transcription is written once here,
 from the LaTeX source, in matrix form; the kernels are written per axis and per cable, so the
-two share no code. Readings the code documents (docs/equations.md) are used where the paper is
+two share no code. Readings the code documents (docs/reference/equations.md) are used where the paper is
 ambiguous, and named where they are."""
 
 import numpy as np
@@ -96,7 +96,7 @@ def test_eqs_15_16_integral_compensations(case):
     """One Euler step of Eqs. 15-16. Eq. 16 is transcribed whole, with its third term
     h_xi / (m_i l_i) [q_i]x (e_wi + c_q e_qi): the kernel leaves that term out because the projection
     (q_i q_i^T) annihilates it, and this transcription checks that it does. Its second term is read
-    as R0 [rho_i]x J0'^-1 e_Omega0 (shared notes, ambiguity 3)."""
+    as R0 [rho_i]x J0'^-1 e_Omega0 (docs/reference/equations.md#a3-the-second-and-third-terms-of-eq-16)."""
     rng = np.random.default_rng(200 + case)
     c = random_controller(rng)
     p, p3 = c.params[FL_AT:CB_AT], c.p3

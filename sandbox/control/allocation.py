@@ -4,11 +4,11 @@ mu_id is the force cable i must exert ON THE PAYLOAD (world frame).
 - Eq. 3 of the paper is the minimum-norm solution. For symmetric attachment points it gives
   vertical cables at hover, which puts the quadrotors straight above the attachment points; to let
   cables hang at an angle an internal force is added in the null space of the allocation matrix,
-  so F_d and M_d are reproduced exactly whatever its size (Lee 2018 Sec. IV; shared notes,
-  ambiguity 2). This is the "nominal" allocation.
+  so F_d and M_d are reproduced exactly whatever its size (Lee 2018 Sec. IV;
+  docs/reference/equations.md#a2-eq-3-with-cables-at-an-angle). This is the "nominal" allocation.
 - The nominal allocation knows no limits: a wrench that asks a cable to push, or to pull more
   than its quadrotor can lift, gets it, and the cable level then flips q_d = -mu_d / |mu_d|
-  (issue #10's failure chain). With `allocation.bounded` the nominal answer is kept whenever it is
+  (docs/results/reproduction.md). With `allocation.bounded` the nominal answer is kept whenever it is
   inside the bounds (checked at the cost of a few comparisons), and otherwise replaced by the
   closest feasible wrench, a small QP (sandbox/control/qp.py):
 
@@ -25,7 +25,7 @@ mu_id is the force cable i must exert ON THE PAYLOAD (world frame).
   relative eps of wrench error. Why eps = 1e-3 and not smaller: when every vertical pull sits at
   t_min (a gust lifting the payload), the horizontal forces that sum to zero are free, and with
   eps = 1e-6 the active-set iterations stopped anywhere among them (round-off of the KKT solve):
-  q_d went to the cone's edge on a 0.02 N horizontal demand (docs/reproduction.md, the gust).
+  q_d went to the cone's edge on a 0.02 N horizontal demand (docs/results/reproduction.md, the gust).
 """
 
 from __future__ import annotations

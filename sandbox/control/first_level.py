@@ -3,13 +3,13 @@
 One kernel serves both controllers of the paper's Section V:
 - the existing geometric control (Lee 2018 as the paper compares against it): Eqs. 7-8 with the
   estimates held at the reference model m0', J0' and no networks, plus the integral compensations
-  of Eqs. 13-16 (shared notes, ambiguity 6);
+  of Eqs. 13-16 (docs/reference/equations.md#a9-the-existing-geometric-control);
 - the adaptive-neuro control: the same equations with the estimates m0_bar, J0_bar moving by
   Eqs. 9-10 and the RBF networks phi_bar_x, phi_bar_R of Eqs. 5-6 learning by Eqs. 11-12.
 Each part is switched by a flag in the scalar parameters, so each can be turned off in turn
-(the ablation of docs/reproduction.md).
+(the ablation of docs/results/reproduction.md).
 
-Eq. numbers are those the paper's LaTeX source compiles to (docs/equations.md). The paper defines
+Eq. numbers are those the paper's LaTeX source compiles to (docs/reference/equations.md). The paper defines
 the first level element by element ("the j-th element", Notation 1), and so does this code: j runs
 over the three axes (world axes e_j for translation, payload body axes b_0j for rotation).
 
@@ -136,7 +136,7 @@ def first_level(x0, v0, R0, Omega0, q, tension, x_d, v_d, a_d, R_d, Omega_d, Ome
 @jit
 def hedged_errors(e_x, e_v, e_R, e_Om, p, p3, mem3, dt):
     """The learning errors (e - e_h): pseudo-control hedging (Johnson & Calise) in error form
-    (docs/equations.md, "Hedging"). When the allocation cannot deliver the commanded wrench, the
+    (docs/reference/equations.md, "Hedging"). When the allocation cannot deliver the commanded wrench, the
     payload accelerates less than Eqs. 7-8 ask by nu = (Delta F / m_bar, Delta M / J_bar) per axis.
     The hedge states follow the error dynamics the PD law gives that shortfall,
 
@@ -187,8 +187,9 @@ def integrate_compensations(s_x, e_Om, R0, q, rho, p, p3, mem3, delta_xi, dt):
     """One Euler step of Eqs. 15-16 at the control rate.
 
     Eq. 16's second term is read as R0 [rho_i]x J0'^-1 e_Omega0, the order the Lyapunov proof needs
-    (shared notes, ambiguity 3). Its third term, [q_i]x (e_wi + c_q e_qi), is dropped:
-    (q q^T)[q]x = 0 identically, so it contributes nothing after the projection (c_q has no effect)."""
+    (docs/reference/equations.md#a3-the-second-and-third-terms-of-eq-16). Its third term,
+    [q_i]x (e_wi + c_q e_qi), is dropped: (q q^T)[q]x = 0 identically, so it contributes nothing
+    after the projection (c_q has no effect)."""
     for j in range(3):
         mem3[DELTA_X0, j] += dt * p[H_X0] / p[M_REF] * s_x[j]  # Eq. 15, Delta_bar_x0
         mem3[DELTA_R0, j] += dt * p[H_R0] / p3[J_REF, j] * e_Om[j]  # Eq. 15, Delta_bar_R0
@@ -206,8 +207,8 @@ def outside_dead_zone(e_x, e_v, e_R, e_Om, p, p3, mem3):
     """Per axis, whether the error is beyond the dead zone (adaptation.dead_zone; True everywhere when
     it is off). Translational: E_xj^T P_j E_xj > DZ_X^[j]; rotational: kR0 e_R^2 + e_Omega^2 > DZ_R^[j],
     both the Lyapunov function's own level (Sec. IV-B). Inside, the estimate and weight laws stop:
-    errors that bounded disturbances and the unmodelled lower levels cause then no longer drive the
-    estimates up (the drift that turned group A over after 48 s)."""
+    errors that bounded disturbances and the unmodelled lower levels cause do not drive the
+    estimates up (without the dead zone that drift turns group A over after 48 s: docs/results/reproduction.md)."""
     active_x = np.ones(3, dtype=np.bool_)
     active_R = np.ones(3, dtype=np.bool_)
     if p[FREEZE_SATURATED] != 0.0 and mem3[LOWER_SATURATED, 0] != 0.0:
@@ -227,7 +228,7 @@ def outside_dead_zone(e_x, e_v, e_R, e_Om, p, p3, mem3):
 def adapt(s_x, e_Om, U_x, U_R, h_x, h_R, p, p3, mem3, W, dt, active_x, active_R):
     """One Euler step of the estimate laws (Eqs. 9-10) and the weight laws (Eqs. 11-12).
 
-    Options that are not in the paper (docs/reproduction.md lists them, and which are on by default):
+    Options that are not in the paper (docs/results/reproduction.md lists them, and which are on by default):
     the hard bound (clip to [minimum, maximum], Fig. 3's caption read literally), and
     sigma-modification leakage, toward the reference model for the estimates
     (- sigma (m_bar - m0')) and toward zero for the weights (- gamma sigma W_bar, with the current

@@ -4,7 +4,7 @@
 `estimate(truth, measurements)` is called once per control step, after the sensors' `measure`, with
 the true state row and that step's `sandbox.core.measurements.Measurements`; it returns a new numpy row
 in `sandbox.core.state.state_layout(n)`. `IdealEstimator` returns the truth (sensing on, estimation off);
-`KinematicFilter` (filter.py) never reads it. docs/sensing-and-estimation.md has the equations.
+`KinematicFilter` (filter.py) never reads it. docs/reference/sensing-and-estimation.md has the equations.
 """
 
 from __future__ import annotations
@@ -16,6 +16,7 @@ import numpy as np
 from sandbox.config.estimation import ConstantVelocityModel, EstimationConfig
 from sandbox.config.sensing import SensingConfig
 from sandbox.estimation.filter import FilterParams, KinematicFilter
+from sandbox.core.conventions import STANDARD_GRAVITY
 from sandbox.core.layout import Layout
 from sandbox.core.measurements import Measurements
 from sandbox.core.tunables import NO_TUNABLES
@@ -34,7 +35,7 @@ class IdealEstimator:
 
 
 def filter_params(est: EstimationConfig, sensing: SensingConfig, control_hz: int,
-                  gravity_mps2: float = 9.81, quad_mass: tuple = (), rest_thrust: tuple = ()) -> FilterParams:
+                  gravity_mps2: float = STANDARD_GRAVITY, quad_mass: tuple = (), rest_thrust: tuple = ()) -> FilterParams:
     t = est.translation
     cv = isinstance(t, ConstantVelocityModel)
     m, g, a = sensing.mocap, sensing.gyro, sensing.accelerometer
@@ -69,7 +70,7 @@ def filter_params(est: EstimationConfig, sensing: SensingConfig, control_hz: int
 
 
 def build_estimator(est: EstimationConfig, sensing: SensingConfig, layout: Layout, control_hz: int,
-                    rho: np.ndarray, initial_state: np.ndarray, gravity_mps2: float = 9.81,
+                    rho: np.ndarray, initial_state: np.ndarray, gravity_mps2: float = STANDARD_GRAVITY,
                     quad_mass: tuple = (), rest_thrust: tuple = ()) -> IdealEstimator | KinematicFilter | None:
     """None when there are no sensors (sensing.model: ideal): the controller reads the truth.
 

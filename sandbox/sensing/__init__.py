@@ -4,7 +4,7 @@
 `sandbox.core.state.state_layout(n)`) and returns that step's `sandbox.core.measurements.Measurements`:
 the motion-capture sample delivered at this step (if any), the gyros' latest readings and, with
 `mocap_imu`, the accelerometers'. Models and equations: sandbox/sensing/mocap.py, gyro.py,
-accel.py and docs/sensing-and-estimation.md.
+accel.py and docs/reference/sensing-and-estimation.md.
 `sensing.model: ideal` builds no sensors (`build_sensors` returns None): the controller then reads
 the truth and no estimator runs.
 """
@@ -16,6 +16,7 @@ import math
 import numpy as np
 
 from sandbox.config.sensing import SensingConfig
+from sandbox.core.conventions import STANDARD_GRAVITY
 from sandbox.core.layout import Layout
 from sandbox.core.measurements import Measurements
 from sandbox.core.tunables import Tunable, TunableSet
@@ -60,7 +61,7 @@ def latency_steps(latency_s: float, control_hz: int) -> int:
 
 
 def build_sensors(cfg: SensingConfig, layout: Layout, control_hz: int, seed: int,
-                  gravity_mps2: float = 9.81) -> Sensors | None:
+                  gravity_mps2: float = STANDARD_GRAVITY) -> Sensors | None:
     if cfg.model == "ideal":
         return None
     m, g, a = cfg.mocap, cfg.gyro, cfg.accelerometer
