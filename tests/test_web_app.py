@@ -42,7 +42,7 @@ def test_server_binds_localhost_by_default(app):
 
 
 def test_mass_slider_reaches_the_plant_at_the_next_control_step(app):
-    plant = app.runner.a.plant
+    plant = app.runner.plant
     assert plant.payload_mass == 5.0
     app.advance(3)
     app.controls.mass.value = 7.5  # what a browser's slider does: the handle's on_update runs
@@ -72,12 +72,12 @@ def test_refused_input_gives_the_message_beside_the_box_and_leaves_the_plant_unc
         assert w.message.visible and words in w.message.content, (text, w.message.content)
         assert w.box.value == "5"
         app.advance(3)
-        assert app.runner.a.plant.payload_mass == 5.0 and app.runner.log.last("payload_mass_true") == 5.0
+        assert app.runner.plant.payload_mass == 5.0 and app.runner.log.last("payload_mass_true") == 5.0
         assert app.runner.events == events
         assert words in app.state.errors["payload_mass"]
     w = type_into(app, "payload_mass", " 6.25 ")  # a valid value clears the message and applies
     app.advance(1)
-    assert not w.message.visible and app.runner.a.plant.payload_mass == 6.25 and "payload_mass" not in app.state.errors
+    assert not w.message.visible and app.runner.plant.payload_mass == 6.25 and "payload_mass" not in app.state.errors
     # The disturbance amplitude box, with its own range.
     w = type_into(app, "disturbance", "3.5")
     assert "disturbance x: 3.5 is out of range; allowed: [0, 3]" in w.message.content
@@ -98,13 +98,13 @@ def test_gain_boxes_take_the_gain_itself_and_the_baselines_unused_gains_are_disa
     app.advance(1)
     c = app.controls.knob_widgets
     assert not c["tunable:eta_m"].box.disabled
-    eta_m = app.runner.a.scenario.controller.adaptation.eta_m
+    eta_m = app.runner.scenario.controller.adaptation.eta_m
     assert float(c["tunable:eta_m"].box.value) == eta_m and eta_m < 1  # the scenario's eta_m: the gain, not log10
     type_into(app, "tunable:eta_m", "0.05")
     type_into(app, "tunable:gamma_x_scale", "10")
     type_into(app, "tunable:h_x0", "0")  # 0 switches the term off
     app.advance(1)
-    controller = app.runner.a.controller
+    controller = app.runner.controller
     assert controller.tunables.get("eta_m") == 0.05
     assert controller.p3[fl.GAMMA_X] == pytest.approx([50000.0, 50000.0, 10000.0])  # the kernel's gains
     assert controller.tunables.get("h_x0") == 0.0
@@ -124,7 +124,7 @@ def test_the_estimate_plots_draw_the_adaptation_bounds(app):
     app.set_controller("adaptive_neuro")
     app.advance(30)
     app._render(with_path=False, plots=True)
-    ad = app.runner.a.scenario.controller.adaptation
+    ad = app.runner.scenario.controller.adaptation
     t, *series = app.plots.handles["mass"].data
     assert len(series) == 3 + 1 + 2  # m_bar x, y, z; the true mass; the two bounds
     assert (series[3] == 5.0).all() and (series[4] == ad.m_min).all() and (series[5] == ad.m_max).all()
@@ -184,7 +184,7 @@ def test_controller_switch_reset_pause_and_step(app):
     app.start()
     app.set_controller("adaptive_neuro")
     _wait(lambda: app.state.controller == "adaptive_neuro" and app.state.t > 0.1)
-    assert app.runner.a.controller.name == "adaptive_neuro" and app.state.epoch == 1
+    assert app.runner.controller.name == "adaptive_neuro" and app.state.epoch == 1
     app.set_payload_mass(6.0)
     app.pause()
     _wait(lambda: app.state.paused)
@@ -221,7 +221,7 @@ def test_save_run_writes_log_and_metrics(app, tmp_path):
 def test_scenario_switch_changes_the_scene(app):
     app.set_scenario("four_quads_uneven")
     app.advance(5)
-    assert app.runner.a.scenario.quadrotors.count == 4 and app.state.scenario == "four_quads_uneven"
+    assert app.runner.scenario.quadrotors.count == 4 and app.state.scenario == "four_quads_uneven"
     assert sum(q.visible for q in app.scene.quads) == 4
     app.set_scenario("hover")
     app.advance(5)
@@ -299,8 +299,8 @@ def test_burst_of_gui_events_from_three_threads(app):
         assert st.controller in BUILTIN
     with app._lock:  # the applied values agree with the plant and the widgets
         st = app.state
-        assert app.runner.a.plant.payload_mass == st.payload_mass == app.controls.mass.value
-        assert app.runner.a.controller.name == st.controller
+        assert app.runner.plant.payload_mass == st.payload_mass == app.controls.mass.value
+        assert app.runner.controller.name == st.controller
         assert 0.0 <= app.disturbance.amplitude <= DISTURBANCE_MAX
         for r in app.lanes:  # every event of the runs on screen is one the checks allowed
             for e in r.events:
@@ -328,16 +328,16 @@ def test_the_app_runs_on_the_analytic_plant_and_keeps_it_across_a_scenario_switc
 
     a = App(GROUP_B, port=0, runs_dir=tmp_path / "runs", overrides={"plant.type": "analytic"})
     try:
-        assert isinstance(a.runner.a.plant, AnalyticPlant)
+        assert isinstance(a.runner.plant, AnalyticPlant)
         assert a.advance(5) == 5
         a.controls.mass.value = 6.0  # the slider reaches the analytic plant as it does PyBullet
         a.advance(1)
-        assert a.runner.a.plant.payload_mass == 6.0
+        assert a.runner.plant.payload_mass == 6.0
         a.set_scenario("paper_group_a")
         a.advance(1)
         assert a.scenario_name == "paper_group_a"
-        assert isinstance(a.runner.a.plant, AnalyticPlant)
-        assert a.runner.a.plant.payload_mass == 1.0
+        assert isinstance(a.runner.plant, AnalyticPlant)
+        assert a.runner.plant.payload_mass == 1.0
     finally:
         a.stop()
 
@@ -353,7 +353,7 @@ def test_a_broken_cable_disappears_from_the_scene(tmp_path):
         lengths = np.linalg.norm(np.diff(np.asarray(a.scene.cables.points), axis=1)[:, 0], axis=1)
         assert lengths == pytest.approx([1.0] * 3, abs=1e-3)
         a.advance(60)  # past 1.41 s
-        assert list(a.runner.a.plant.broken) == [1.0, 1.0, 1.0]
+        assert list(a.runner.plant.broken) == [1.0, 1.0, 1.0]
         a.scene.update(a.runner, StateView(a.runner.last_state, a.runner.n), with_path=False)
         lengths = np.linalg.norm(np.diff(np.asarray(a.scene.cables.points), axis=1)[:, 0], axis=1)
         assert lengths.max() == 0.0

@@ -74,7 +74,7 @@ def test_the_replay_compares_the_window_a_web_log_keeps(tmp_path):
             r.apply_event("payload_mass", "", 5.0 + k / 500)
         r.step()
     r.save(tmp_path / "saved", status=ExitStatus.INTERACTIVE, extra_meta={"log_keep_s": 0.5})
-    r.a.plant.close()
+    r.close()
     saved, meta = read_log(tmp_path / "saved" / "log.npz")
     assert meta["log_start_s"] > 0.5 and saved["t"][0] == meta["log_start_s"]  # rows were let go
     replay = replay_events(tmp_path / "saved")
@@ -94,8 +94,8 @@ def test_side_by_side_runs_are_their_solo_runs_on_the_same_seed(tmp_path):
     solo run of its controller with the same events at the same steps."""
     app = App(GROUP_B, "baseline", port=0, runs_dir=tmp_path / "runs", compare="adaptive_neuro")
     try:
-        assert [r.a.scenario.controller.name for r in app.lanes] == ["baseline", "adaptive_neuro"]
-        assert app.lanes[0].a.scenario.seed == app.lanes[1].a.scenario.seed
+        assert [r.scenario.controller.name for r in app.lanes] == ["baseline", "adaptive_neuro"]
+        assert app.lanes[0].scenario.seed == app.lanes[1].scenario.seed
         app.advance(150)
         app.controls.mass.value = 7.0
         app.set_tunable("eta_m", 0.05)  # the adaptive one's only: the baseline has no use for it
@@ -107,7 +107,7 @@ def test_side_by_side_runs_are_their_solo_runs_on_the_same_seed(tmp_path):
         fut = app.save_run(tmp_path / "pair")
         app.apply_pending()
         out = fut.result(timeout=5)
-        events = {r.a.scenario.controller.name: list(r.events) for r in app.lanes}
+        events = {r.scenario.controller.name: list(r.events) for r in app.lanes}
     finally:
         app.stop()
     assert [e["kind"] for e in events["baseline"]] == ["speed", "payload_mass"]
@@ -117,7 +117,7 @@ def test_side_by_side_runs_are_their_solo_runs_on_the_same_seed(tmp_path):
         solo.schedule(events[name])
         for _ in range(300):
             assert solo.step()
-        solo.a.plant.close()
+        solo.close()
         _channels_equal(read_log(out / name / "log.npz")[0], solo.log.channels())
         assert replay_events(out / name).identical
 
@@ -200,7 +200,7 @@ def test_an_atlas_cell_opens_its_scenario_live_and_flies_the_run_the_atlas_recor
         for i in (0, 1):
             view.open(i, 0)  # what a click on the cell's button does
             app.advance(0)
-            s = app.runner.a.scenario
+            s = app.runner.scenario
             assert s.payload.mass_kg == [1.0, 14.0][i] and s.seed == 3 and s.controller.name == "baseline"
             assert s.divergence.max_position_error_m == 0.05 and app.runner.duration == 0.4
             assert s.divergence.max_attitude_error_deg == 30.0  # tied to the second axis by `also`
@@ -213,10 +213,10 @@ def test_an_atlas_cell_opens_its_scenario_live_and_flies_the_run_the_atlas_recor
         assert app.state.runs[0][1] == "diverged"  # 14 kg is beyond what three rotors lift
         app.reset()  # the cell again, from its start
         app.advance(1)
-        assert app.runner.a.scenario.payload.mass_kg == 14.0 and app.state.t == app.runner.control_dt
+        assert app.runner.scenario.payload.mass_kg == 14.0 and app.state.t == app.runner.control_dt
         app.set_scenario("hover")  # a scenario from the menu leaves the cell
         app.advance(1)
-        assert app.state.cell is None and app.runner.a.scenario.payload.mass_kg == 1.0
+        assert app.state.cell is None and app.runner.scenario.payload.mass_kg == 1.0
     finally:
         app.stop()
 
@@ -227,7 +227,7 @@ def test_replay_app_draws_each_log_at_the_scrubbed_time(tmp_path):
     for name in ("baseline", "adaptive_neuro"):
         r = make_runner(HOVER, name, duration=0.5, overrides={"payload.mass_kg": 2.0})
         r.run()
-        r.a.plant.close()
+        r.close()
         r.save(tmp_path / "cmp" / name)
     app = ReplayApp(tmp_path / "cmp", port=0)
     try:

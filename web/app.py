@@ -84,7 +84,7 @@ def mixer_text(lanes) -> str:
         if r.log is None or not r.log.size or "mixer_reduced" not in r.log:
             continue
         reduced = r.log.last("mixer_reduced")
-        who = f"[{r.a.scenario.controller.name}] " if len(lanes) > 1 else ""
+        who = f"[{r.scenario.controller.name}] " if len(lanes) > 1 else ""
         quads = [f"q{i} " + "+".join(part for part, on in zip(("thrust", "tilt", "yaw"), row) if on > 0.5)
                  for i, row in enumerate(reduced) if row.any()]
         if quads:
@@ -150,7 +150,7 @@ class App:
             if self.server is not None:
                 self.server.stop()
             raise
-        self.controller_name = self.lanes[0].a.scenario.controller.name
+        self.controller_name = self.lanes[0].scenario.controller.name
         self.compare_name = compare
         self._fresh_run()
         self.scene = self.side_scene = self.plots = self.controls = self.atlas = None
@@ -336,7 +336,7 @@ class App:
             used = False
             for r in self.lanes:
                 if knob.kind == "tunable":
-                    t = r.a.controller.tunables
+                    t = r.controller.tunables
                     if knob.name not in t or not t[knob.name].applies:
                         continue  # the other controller's: this one has no use for it
                 used = True
@@ -357,7 +357,7 @@ class App:
         self.disturbance = new
 
     def _names(self) -> list[str]:
-        return [r.a.scenario.controller.name for r in self.lanes]
+        return [r.scenario.controller.name for r in self.lanes]
 
     def _merge_rebuild(self, spec: dict | None, kind: str, value) -> dict:
         spec = dict(spec or {"scenario": self.scenario_name, "controller": self.controller_name,
@@ -390,12 +390,12 @@ class App:
             for name in [controller] + ([compare] if compare is not None else []):
                 lanes.append(make_runner(source, name, duration=duration, seed=seed, overrides=overrides,
                                          log_keep_s=WEB_LOG_KEEP_S))
-            if compare is not None and compare == lanes[0].a.scenario.controller.name:
+            if compare is not None and compare == lanes[0].scenario.controller.name:
                 raise ValueError(f"side by side needs another controller than {compare}; allowed: "
                                  f"{', '.join(n for n in controller_names() if n != compare)}")
         except BaseException:
             for r in lanes:
-                r.a.plant.close()
+                r.close()
             raise
         return lanes
 
@@ -425,7 +425,7 @@ class App:
             self.notices.message = f"could not build {what} [{spec['controller']}]: {exc}"
             return
         for r in self.lanes:
-            r.a.plant.close()
+            r.close()
         self.lanes = lanes
         self.controller_name, self.compare_name, self.cell = spec["controller"], spec["compare"], cell
         self.scenario_name = Path(source).stem if cell is not None else spec["scenario"]
@@ -456,7 +456,7 @@ class App:
 
     def _save(self, out_dir, fut: Future) -> None:
         names = self._names()
-        s = self.runner.a.scenario
+        s = self.runner.scenario
         if out_dir is None:
             out_dir = self.runs_dir / f"web-{s.name}-{'-vs-'.join(names)}-{time.strftime('%Y%m%d-%H%M%S')}"
         out_dir = Path(out_dir)
@@ -495,7 +495,7 @@ class App:
                 done += 1
         for r, was in zip(lanes, was_running):
             if was and r.status in (ExitStatus.DIVERGED, ExitStatus.STOPPED):
-                who = f" [{r.a.scenario.controller.name}]" if len(lanes) > 1 else ""
+                who = f" [{r.scenario.controller.name}]" if len(lanes) > 1 else ""
                 self._announce(f"{r.status.value.capitalize()}{who}: {r.reason}", r.status.value)
         return done
 
@@ -534,10 +534,10 @@ class App:
         frames = self._frame_times
         while frames and now - frames[0] > 1.0:
             frames.popleft()
-        runs = tuple((x.a.scenario.controller.name, x.status.value, x.reason) for x in self.lanes)
+        runs = tuple((x.scenario.controller.name, x.status.value, x.reason) for x in self.lanes)
         self._state = AppState(self.epoch, t, max(x.k for x in self.lanes), r.status.value, r.reason,
                                self.controller_name, self.compare_name, self.scenario_name,
-                               float(r.a.plant.payload_mass), self.paused, self.speed, rtf, float(len(frames)),
+                               float(r.plant.payload_mass), self.paused, self.speed, rtf, float(len(frames)),
                                self.notices.message, self.notices.snapshot(), runs,
                                None if self.cell is None else self.cell.label, mixer_text(self.lanes))
 
@@ -547,7 +547,7 @@ class App:
             # The ghost every other frame (and with every path or plot refresh): a scene update costs
             # about 4 ms of Viser bookkeeping, and two at full rate take the time the steps need.
             if i == 0 or with_path or plots or self._frames % 2 == 0:
-                scene.update(r, StateView(r.a.plant.truth if r.k else r.a.plant.read(), r.n), with_path)
+                scene.update(r, StateView(r.plant.truth if r.k else r.plant.read(), r.n), with_path)
         self._frame_times.append(time.perf_counter())
         if plots:
             self.plots.update_live(self.lanes)
@@ -623,7 +623,7 @@ class App:
             self._thread.join(timeout=5.0)
         with self._lock:
             for r in self.lanes:
-                r.a.plant.close()
+                r.close()
         if self.server is not None:
             self.server.stop()
 

@@ -137,9 +137,9 @@ def _hook(app) -> dict:
         put(kind, value)
 
     def _apply_knob(key, value):
-        before = app.runner.a.plant.payload_mass
+        before = app.runner.plant.payload_mass
         apply_knob(key, value)
-        mass = app.runner.a.plant.payload_mass
+        mass = app.runner.plant.payload_mass
         if mass != before:
             rec["applied"].append((time.time(), float(mass)))
 
@@ -246,7 +246,7 @@ def side_by_side_capacity(simulated_s: float = 5.0) -> dict:
         wall = time.perf_counter() - start
     finally:
         for r in runners:
-            r.a.plant.close()
+            r.close()
     # The app itself at speed max, drawing both scenes and the plots, with no page: what the pair
     # and its drawing cost together, as simulated seconds per wall second of one core.
     from web.app import App
@@ -340,7 +340,7 @@ def run_web_benchmark(duration: float = 60.0, changes: int = 10, echo=print, com
     app_med, app_max = _ms([r["applied"] - r["queued"] for r in done])
     key_med, key_max = _ms([r["sent"] - r["pressed"] for r in done])
     figures = {
-        "scenario": scenario.name, "controllers": [r.a.scenario.controller.name for r in app.lanes], "speed": 1.0,
+        "scenario": scenario.name, "controllers": [r.scenario.controller.name for r in app.lanes], "speed": 1.0,
         "window_s": window, "cores": os.cpu_count(),
         "load_average_before": list(load_before), "load_average_after": list(load_after),
         "server_process_cpu_fraction": cpu / wall, "machine_cpu_busy_fraction": busy,

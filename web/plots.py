@@ -96,7 +96,7 @@ class Plots:
     def rebuild(self, runners) -> None:
         """The charts for these runs (live); kept when their series are the same."""
         wind = all("wind_velocity" in r.log for r in runners)
-        self.configure(PlotSpec.of([r.a.scenario for r in runners], [r.a.scenario.controller.name for r in runners],
+        self.configure(PlotSpec.of([r.scenario for r in runners], [r.scenario.controller.name for r in runners],
                                    wind))
 
     def configure(self, spec: PlotSpec) -> None:

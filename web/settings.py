@@ -125,7 +125,7 @@ def knobs_for(runners) -> dict[str, Knob]:
                                   hint="the plant's true payload mass (the controller is not told)" + bound)}
     seen: dict[str, list] = {}
     for r in runners:
-        for t in r.a.controller.tunables:
+        for t in r.controller.tunables:
             seen.setdefault(t.name, []).append(t)
     for name, ts in seen.items():
         t = ts[0]
