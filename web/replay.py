@@ -27,12 +27,14 @@ from sandbox.core.errors import ConfigError
 from sandbox.run.log import read_log
 from sandbox.report.geometry import attachment_world, quad_arm_length
 from web.controls import ORDER, PAGE_HTML, fmt
+from web.loop import Loop, run_until_interrupted
 from web.plots import Plots, PlotSpec, log_window
 from web.scene import PATH_DECIMATE, PATH_SECONDS, Scene
 
 SPEEDS = {"x0.25": 0.25, "x0.5": 0.5, "x1": 1.0, "x2": 2.0, "x4": 4.0, "x8": 8.0}
-FRAME_S = 1.0 / 30.0
+FRAME_S = 1.0 / 30.0  # playing: a log replays smoothly at 30 frames/s, and leaves the CPU to the page
 PLOT_S = 1.0 / 10.0
+IDLE_S = 0.5  # paused: a look now and then; a seek or Play wakes the thread at once
 NONE = "none"
 
 
@@ -90,9 +92,8 @@ class ReplayApp:
         self.server = viser.ViserServer(host=host, port=port, verbose=False)
         self.server.gui.configure_theme(control_width="large")
         self._lock = threading.RLock()
-        self._wake = threading.Event()
-        self._stop = threading.Event()
-        self._thread: threading.Thread | None = None
+        self.loop = Loop("playback", self._tick)
+        self._last_wall = self._last_plot = 0.0
         self.playing = False
         self.speed = 1.0
         self.t = self.t_start
@@ -207,7 +208,7 @@ class ReplayApp:
         with self._lock:
             self.t = min(max(float(t), self.t_start), self.t_end)
             self._dirty = True
-        self._wake.set()
+        self.loop.wake()
 
     def toggle(self) -> None:
         with self._lock:
@@ -215,19 +216,19 @@ class ReplayApp:
             if self.playing and self.t >= self.t_end:  # Play at the end starts over
                 self.t = self.t_start
             self._dirty = True
-        self._wake.set()
+        self.loop.wake()
 
     def set_speed(self, speed: float) -> None:
         with self._lock:
             self.speed = float(speed)
-        self._wake.set()
+        self.loop.wake()
 
     def select(self, label: str, side: str | None) -> None:
         recordings = [self._load(label)] + ([self._load(side)] if side is not None and side != label else [])
         with self._lock:
             self.selected = recordings
             self._reconfigure = True
-        self._wake.set()
+        self.loop.wake()
 
     # ------------------------------------------------------------------ the playback thread
     def draw(self, t: float, plots: bool = True) -> list[int]:
@@ -261,37 +262,32 @@ class ReplayApp:
         self.status.content = (f"**replay t = {self.t:.3f} s** of [{self.t_start:.3f}, {self.t_end:.3f}] | "
                                f"speed x{self.speed:g} | **{state}**  \n" + "  \n".join(parts))
 
-    def _loop(self) -> None:
-        last_wall = time.perf_counter()
-        last_plot = 0.0
-        while not self._stop.is_set():
-            now = time.perf_counter()
-            with self._lock:
-                if self._reconfigure:
-                    self._reconfigure = False
-                    self._configure()
-                    self._muted(lambda: setattr(self.run_menu, "value", self.selected[0].label))
-                    self._muted(lambda: setattr(self.side_menu, "value",
-                                                self.selected[1].label if len(self.selected) > 1 else NONE))
-                if self.playing:
-                    self.t = min(self.t + self.speed * (now - last_wall), self.t_end)
-                    self._dirty = True
-                    if self.t >= self.t_end:
-                        self.playing = False
-                draw, self._dirty = self._dirty, False
-                t, playing = self.t, self.playing
-            last_wall = now
-            if draw:
-                rows = self.draw(t, plots=not playing or now - last_plot >= PLOT_S)
-                if not playing or now - last_plot >= PLOT_S:
-                    last_plot = now
-                self._muted(lambda: self._show_time(t, playing))
-                self._status(rows)
-            if not playing:
-                self._wake.wait(0.5)
-                self._wake.clear()
-            else:
-                time.sleep(max(0.0, FRAME_S - (time.perf_counter() - now)))
+    def _tick(self) -> float:
+        """One turn of the playback thread; returns the wait before the next."""
+        now = time.perf_counter()
+        with self._lock:
+            if self._reconfigure:
+                self._reconfigure = False
+                self._configure()
+                self._muted(lambda: setattr(self.run_menu, "value", self.selected[0].label))
+                self._muted(lambda: setattr(self.side_menu, "value",
+                                            self.selected[1].label if len(self.selected) > 1 else NONE))
+            if self.playing:
+                self.t = min(self.t + self.speed * (now - self._last_wall), self.t_end)
+                self._dirty = True
+                if self.t >= self.t_end:
+                    self.playing = False
+            draw, self._dirty = self._dirty, False
+            t, playing = self.t, self.playing
+        self._last_wall = now
+        if draw:
+            plots = not playing or now - self._last_plot >= PLOT_S
+            rows = self.draw(t, plots=plots)
+            if plots:
+                self._last_plot = now
+            self._muted(lambda: self._show_time(t, playing))
+            self._status(rows)
+        return max(0.0, FRAME_S - (time.perf_counter() - now)) if playing else IDLE_S
 
     def _show_time(self, t: float, playing: bool) -> None:
         if abs(self.time.value - t) > 1e-12:
@@ -302,22 +298,17 @@ class ReplayApp:
             self.play.label = label
 
     def start(self) -> "ReplayApp":
-        self._thread = threading.Thread(target=self._loop, name="playback", daemon=True)
-        self._thread.start()
+        self._last_wall = time.perf_counter()
+        self.loop.start()
         return self
 
     def stop(self) -> None:
-        self._stop.set()
-        self._wake.set()
-        if self._thread is not None:
-            self._thread.join(timeout=5.0)
+        self.loop.stop()
         self.server.stop()
 
 
 def serve_replay(root, host: str = "127.0.0.1", port: int = 8080) -> int:
     """`sandbox serve --replay DIR`: until Ctrl-C."""
-    from web.app import run_until_interrupted
-
     app = ReplayApp(root, host=host, port=port).start()
     shown = " and ".join(r.label for r in app.selected)
     print(f"sandbox serve: {app.url}  (replay of {shown}, {len(app.logs)} log(s) in {root}; Ctrl-C to stop)",
