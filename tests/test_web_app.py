@@ -15,6 +15,7 @@ from sandbox.control.registry import BUILTIN
 from sandbox.control import first_level as fl
 from sandbox.core.state import StateView
 from web.app import App
+from web.session import Session
 from web.settings import DISTURBANCE_MAX, MASS_MIN_KG, SPEEDS
 
 REPO = Path(__file__).resolve().parents[1]
@@ -123,7 +124,7 @@ def test_the_estimate_plots_draw_the_adaptation_bounds(app):
     above m_max reads as an estimate stopped at its bound); J_bar with J_max."""
     app.set_controller("adaptive_neuro")
     app.advance(30)
-    app._render(with_path=False, plots=True)
+    app.render(with_path=False, plots=True)
     ad = app.runner.scenario.controller.adaptation
     t, *series = app.plots.handles["mass"].data
     assert len(series) == 3 + 1 + 2  # m_bar x, y, z; the true mass; the two bounds
@@ -132,7 +133,7 @@ def test_the_estimate_plots_draw_the_adaptation_bounds(app):
     assert [float(j[0]) for j in J[3:]] == list(ad.J_max)
     app.set_controller("baseline")  # no estimates move: no bounds to draw
     app.advance(30)
-    app._render(with_path=False, plots=True)
+    app.render(with_path=False, plots=True)
     assert len(app.plots.handles["mass"].data) == 1 + 3 + 1
 
 
@@ -289,7 +290,7 @@ def test_burst_of_gui_events_from_three_threads(app):
     stop.set()
     watcher.join()
     assert not errors, errors
-    assert app._thread.is_alive(), "the simulation thread died"
+    assert app.pacer.thread.is_alive(), "the simulation thread died"
     broken = [st.message for st in seen if st.message.startswith("internal error")]
     assert not broken, broken[0]
     for a, b in zip(seen, seen[1:]):
@@ -297,7 +298,7 @@ def test_burst_of_gui_events_from_three_threads(app):
     for st in seen:
         assert MASS_MIN_KG <= st.payload_mass <= 10.0
         assert st.controller in BUILTIN
-    with app._lock:  # the applied values agree with the plant and the widgets
+    with app.session.lock:  # the applied values agree with the plant and the widgets
         st = app.state
         assert app.runner.plant.payload_mass == st.payload_mass == app.controls.mass.value
         assert app.runner.controller.name == st.controller
@@ -324,13 +325,14 @@ def _wait(cond, timeout=10.0):
 
 
 def test_the_app_runs_on_the_analytic_plant_and_keeps_it_across_a_scenario_switch(tmp_path):
+    """The session alone (no server): the plant the overrides chose, kept by a scenario switch."""
     from sandbox.plant.analytic import AnalyticPlant
 
-    a = App(GROUP_B, port=0, runs_dir=tmp_path / "runs", overrides={"plant.type": "analytic"})
+    a = Session(GROUP_B, runs_dir=tmp_path / "runs", overrides={"plant.type": "analytic"})
     try:
         assert isinstance(a.runner.plant, AnalyticPlant)
         assert a.advance(5) == 5
-        a.controls.mass.value = 6.0  # the slider reaches the analytic plant as it does PyBullet
+        a.set_payload_mass(6.0)  # the mass command reaches the analytic plant as it does PyBullet
         a.advance(1)
         assert a.runner.plant.payload_mass == 6.0
         a.set_scenario("paper_group_a")
@@ -339,7 +341,7 @@ def test_the_app_runs_on_the_analytic_plant_and_keeps_it_across_a_scenario_switc
         assert isinstance(a.runner.plant, AnalyticPlant)
         assert a.runner.plant.payload_mass == 1.0
     finally:
-        a.stop()
+        a.close()
 
 
 def test_a_broken_cable_disappears_from_the_scene(tmp_path):
@@ -395,3 +397,78 @@ def test_the_scene_draws_the_arm_length_of_the_scenarios_quadrotor_urdf(tmp_path
         assert rotor_radii() == pytest.approx([shipped] * 12, abs=1e-6)
     finally:
         a.stop()
+
+
+def test_the_session_pacer_and_loop_import_no_viser():
+    """The session side of the app is tested without a server: it must not pull Viser in."""
+    code = ("import sys, web.session, web.pacer, web.loop, web.runs, web.commands; "
+            "sys.exit(any(m == 'viser' or m.startswith('viser.') for m in sys.modules))")
+    assert subprocess.run([sys.executable, "-c", code], cwd=REPO).returncode == 0
+
+
+def test_a_session_runs_in_its_own_thread_without_a_server_and_never_ahead_of_the_clock(tmp_path):
+    """The frame loop with nothing to draw: at x1 simulated time may lag wall time but never lead it
+    (by more than one chunk of steps); paused, it stands still; stop joins the thread."""
+    from web.pacer import STEP_CHUNK, FrameLoop
+
+    s = Session(GROUP_B, runs_dir=tmp_path / "runs")
+    loop = FrameLoop(s)
+    try:
+        wall0 = time.perf_counter()
+        loop.start()
+        _wait(lambda: s.state.t > 0.1)
+        assert s.state.t <= (time.perf_counter() - wall0) + STEP_CHUNK * s.runner.control_dt
+        s.pause()
+        _wait(lambda: s.state.paused)
+        t = s.state.t
+        time.sleep(0.2)
+        assert s.state.t == t and s.runner.t == t
+        s.step_once()
+        _wait(lambda: s.state.t > t)
+        assert s.state.t == pytest.approx(t + s.runner.control_dt)
+    finally:
+        loop.stop()
+        s.close()
+    assert not loop.thread.is_alive()
+
+
+def test_the_pace_drops_a_debt_it_cannot_catch_up():
+    """Behind the speed's schedule by more than MAX_DEBT_WALL_S: measured from now on, not caught up
+    in one burst; within it, the whole steps owed."""
+    from web.pacer import MAX_DEBT_WALL_S, Pace
+
+    dt = 0.002
+    for speed in (0.25, 1.0, 4.0):
+        pace = Pace(speed)
+        pace.reanchor(0.01)
+        wall0, _ = pace._anchor
+        assert pace.steps_due(wall0 + 0.0205 / speed, 0.01, dt) == 10  # 10.25 steps owed
+        assert pace.steps_due(wall0 + 0.0205 / speed, 0.02, dt) == 5  # 5 of them made
+        late = wall0 + 2 * MAX_DEBT_WALL_S
+        assert pace.steps_due(late, 0.01, dt) == 0
+        assert pace._anchor == (late, 0.01)
+        assert pace.steps_due(late + 0.0405 / speed, 0.01, dt) == 20
+
+
+def test_the_background_loop_wakes_early_survives_an_error_and_stops_at_once():
+    from web.loop import Loop
+
+    calls, errors = [], []
+
+    def tick():
+        calls.append(time.perf_counter())
+        if len(calls) == 2:
+            raise RuntimeError("boom")
+        return 30.0  # a long wait: only wake() or stop() cuts it short
+
+    loop = Loop("test-loop", tick, on_error=lambda exc: errors.append(exc) or 30.0).start()
+    _wait(lambda: len(calls) == 1)
+    loop.wake()
+    _wait(lambda: len(calls) == 2 and errors)
+    assert isinstance(errors[0], RuntimeError) and loop.is_alive()
+    loop.wake()
+    _wait(lambda: len(calls) == 3)
+    start = time.perf_counter()
+    loop.stop()
+    assert not loop.is_alive() and time.perf_counter() - start < 1.0
+    assert len(calls) == 3

@@ -15,6 +15,7 @@ from sandbox.run.log import read_log
 from sandbox.run.replay import replay_events
 from sandbox.run.runner import ExitStatus
 from web.app import App
+from web.session import Session
 
 REPO = Path(__file__).resolve().parents[1]
 GROUP_B = REPO / "scenarios" / "paper_group_b_cable.yaml"
@@ -32,20 +33,22 @@ def _channels_equal(a: dict, b: dict) -> None:
 
 
 def test_a_saved_session_with_three_slider_moves_replays_headless_bit_for_bit(tmp_path, capsys):
-    app = App(GROUP_B, "adaptive_neuro", port=0, runs_dir=tmp_path / "runs")
+    """The session alone (no server): the commands three slider moves send (tests/test_web_app.py
+    checks that the sliders send them), at three steps, saved and replayed."""
+    session = Session(GROUP_B, "adaptive_neuro", runs_dir=tmp_path / "runs")
     try:
-        app.advance(100)
-        app.controls.mass.value = 6.0  # three slider moves at three steps, as a page sends them
-        app.advance(120)
-        app.controls.knob_widgets["tunable:gamma_x_scale"].slider.value = 1.0  # log slider: x10
-        app.advance(90)
-        app.controls.dist.value = 2.0
-        app.advance(90)
-        fut = app.save_run(tmp_path / "session")
-        app.apply_pending()
+        session.advance(100)
+        session.set_payload_mass(6.0)
+        session.advance(120)
+        session.set_tunable("gamma_x_scale", 10.0)  # the log slider at 1: x10
+        session.advance(90)
+        session.set_disturbance(amplitude=2.0)
+        session.advance(90)
+        fut = session.save_run(tmp_path / "session")
+        session.apply_pending()
         saved = fut.result(timeout=5)
     finally:
-        app.stop()
+        session.close()
     channels, meta = read_log(saved / "log.npz")
     moves = [(e["step"], e["kind"], e["name"], e["value"]) for e in meta["events"] if e["kind"] != "speed"]
     assert moves == [(100, "payload_mass", "", 6.0), (220, "tunable", "gamma_x_scale", 10.0)] + [
@@ -101,7 +104,7 @@ def test_side_by_side_runs_are_their_solo_runs_on_the_same_seed(tmp_path):
         app.set_tunable("eta_m", 0.05)  # the adaptive one's only: the baseline has no use for it
         app.advance(150)
         assert app.side_scene is not None and app.side_scene.is_ghost
-        app._render(with_path=True, plots=True)  # what the simulation thread draws each frame
+        app.render(with_path=True, plots=True)  # what the simulation thread draws each frame
         assert np.allclose(app.scene.payload.position, app.lanes[0].last_state[:3])
         assert np.allclose(app.side_scene.payload.position, app.lanes[1].last_state[:3])
         fut = app.save_run(tmp_path / "pair")
@@ -140,7 +143,7 @@ def test_realistic_sliders_are_events_and_the_scene_shows_wind_and_rotor_limits(
         # The scene's wind arrows: from each body along its wind, 0.1 m per m/s.
         from web.scene import WIND_M_PER_MPS, rotor_colours
 
-        app._render(with_path=False, plots=True)
+        app.render(with_path=False, plots=True)
         log = app.runner.log
         wind, x, x0 = log.last("wind_velocity"), log.last("x"), log.last("x0")
         arrows = np.asarray(app.scene.wind.points)
@@ -152,7 +155,7 @@ def test_realistic_sliders_are_events_and_the_scene_shows_wind_and_rotor_limits(
         shown = [list(map(tuple, [r.color for r in rotors])) for rotors in app.scene.rotors]
         assert shown == [rotor_colours(limit[i], True) for i in range(3)]
         reduced = log.last("mixer_reduced")
-        app._publish()
+        app.session.publish()
         want = ", ".join(f"q{i} " + "+".join(p for p, on in zip(("thrust", "tilt", "yaw"), row) if on)
                          for i, row in enumerate(reduced) if row.any())
         assert app.state.mixer == want

@@ -62,8 +62,8 @@ def _labels(values: list) -> list[str]:
 
 
 class AtlasView:
-    def __init__(self, app, server, folder: str | Path):
-        self.app = app
+    def __init__(self, session, server, folder: str | Path):
+        self.session = session
         self.folder = check_atlas_dir(folder)
         self.spec = json.loads((self.folder / "atlas.json").read_text())
         with (self.folder / "cells.csv").open(newline="") as f:
@@ -144,7 +144,7 @@ class AtlasView:
         lines = [f"seed {r['seed']}: **{r['status']}** at t = {r['t_end_s']} s, pos_rms {r['pos_rms_m'] or '-'} m"
                  + (f" ({r['reason']})" if r["reason"] else "") for r in rows]
         self.result.content = f"**opened {cell.label} [{cell.controller}]**; the atlas recorded:  \n" + "  \n".join(lines)
-        self.app.open_cell(cell)
+        self.session.open_cell(cell)
 
 
 def _read_png(path: Path) -> np.ndarray:

@@ -2,8 +2,8 @@
 
 The App (web/app.py) runs in this process on scenarios/paper_group_b.yaml at speed x1 (then the
 side-by-side mode, baseline and adaptive_neuro on paper_group_b_cable.yaml, which both fly for 20 s), with
-hooks on four of its methods that only take timestamps (`time.time()`, the clock the page's
-`performance.timeOrigin + performance.now()` also reads): `_publish` (simulated time against wall
+hooks on four methods of it and its session that only take timestamps (`time.time()`, the clock the page's
+`performance.timeOrigin + performance.now()` also reads): `publish` (simulated time against wall
 time), `scene.update` (a scene update handed to Viser), `_put` (a payload-mass change queued by
 the GUI callback) and `_apply_knob` (the plant's mass changed, at a control-step boundary).
 
@@ -119,11 +119,12 @@ def drive(url: str, duration: float, changes: int) -> dict:
 def _hook(app) -> dict:
     """Timestamps only: the hooked methods do what they did."""
     rec = {"publish": [], "render": [], "queued": [], "applied": []}
-    publish, render, put, apply_knob = app._publish, app.scene.update, app._put, app._apply_knob
+    session = app.session
+    publish, render, put, apply_knob = session.publish, app.scene.update, session._put, session._apply_knob
 
     def _publish():
         publish()
-        st = app._state
+        st = session.state
         running = not st.paused and any(status == "running" for _, status, _ in st.runs)
         rec["publish"].append((time.time(), st.t, st.epoch, running))
 
@@ -143,7 +144,7 @@ def _hook(app) -> dict:
         if mass != before:
             rec["applied"].append((time.time(), float(mass)))
 
-    app._publish, app.scene.update, app._put, app._apply_knob = _publish, _render, _put, _apply_knob
+    session.publish, app.scene.update, session._put, session._apply_knob = _publish, _render, _put, _apply_knob
     return rec
 
 
@@ -231,9 +232,9 @@ def run_web_benchmarks(duration: float = 60.0, changes: int = 10, echo=print) ->
 
 def side_by_side_capacity(simulated_s: float = 5.0) -> dict:
     """The two runners of the side-by-side mode stepped together as fast as they go (the app's
-    `_step` at speed max, without the scene): the real-time factor x1 has to stay under."""
+    `step_runs` at speed max, without the scene): the real-time factor x1 has to stay under."""
     from sandbox.api import make_runner
-    from web.app import WEB_LOG_KEEP_S
+    from web.runs import WEB_LOG_KEEP_S
 
     runners = [make_runner(PAIR_SCENARIO, name, duration=simulated_s + 1.0, log_keep_s=WEB_LOG_KEEP_S)
                for name in SIDE_BY_SIDE]

@@ -1,6 +1,7 @@
 """The GUI panel. Callbacks run on Viser's thread pool: they check a value and queue a command on the
-App (never touch a runner or PyBullet). `sync` (simulation thread) moves widgets to the applied
-values, with the callbacks muted for that thread so a sync never queues a command.
+session (web/session.py), never touching a runner or PyBullet. `sync` (simulation thread) moves
+widgets to the applied values, with the callbacks muted for that thread so a sync never queues a
+command.
 
 Each live control is a slider (logarithmic for gains) and a box beside it that shows and takes the
 value itself: type a number and press Enter. A value out of range, or text that is not a number, is
@@ -91,8 +92,8 @@ class KnobWidget:
 
 
 class Controls:
-    def __init__(self, app, server):
-        self.app = app
+    def __init__(self, session, server):
+        self.session = session
         self.gui = gui = server.gui
         self._local = threading.local()
         self.status = gui.add_markdown("starting...", order=ORDER["status"])
@@ -103,12 +104,12 @@ class Controls:
             self.step = gui.add_button("Single step")
             self.reset = gui.add_button("Reset")
             self.speed = gui.add_dropdown("Speed", tuple(SPEEDS), initial_value="x1")
-            self.controller = gui.add_dropdown("Controller", tuple(controller_names()), initial_value=app.controller_name)
+            self.controller = gui.add_dropdown("Controller", tuple(controller_names()), initial_value=session.controller_name)
             self.compare = gui.add_dropdown("Side by side", (COMPARE_NONE, *controller_names()),
-                                            initial_value=app.compare_name or COMPARE_NONE,
+                                            initial_value=session.compare_name or COMPARE_NONE,
                                             hint="a second controller on the same scenario, seed and disturbances, "
                                                  "stepped together: ghosted in the scene, dashed in the plots")
-            self.scenario = gui.add_dropdown("Scenario", tuple(app.scenarios), initial_value=app.scenario_name)
+            self.scenario = gui.add_dropdown("Scenario", tuple(session.scenarios), initial_value=session.scenario_name)
             self.save = gui.add_button("Save run")
             self.saved = gui.add_markdown("")
         self.knob_widgets: dict[str, KnobWidget] = {}
@@ -116,7 +117,7 @@ class Controls:
         self._signatures: dict = {}  # group -> the knobs it was made for
         self.dist = self.d_force = self.d_moment = self.d_quads = None
         self._wire()
-        self.rebuild(app)
+        self.rebuild(session)
 
     # ---------------------------------------------------------------- callbacks (Viser's pool)
     def _muted(self) -> bool:
@@ -132,35 +133,35 @@ class Controls:
                     self.saved.content = str(exc)
 
     def _wire(self) -> None:
-        app = self.app
-        self.pause.on_click(lambda _e: app.toggle_pause())
-        self.step.on_click(lambda _e: app.step_once())
-        self.reset.on_click(lambda _e: app.reset())
-        self.save.on_click(lambda _e: app.save_run())
-        self._on(self.speed, app.set_speed)
-        self._on(self.controller, app.set_controller)
-        self._on(self.compare, app.set_compare)
-        self._on(self.scenario, app.set_scenario)
+        session = self.session
+        self.pause.on_click(lambda _e: session.toggle_pause())
+        self.step.on_click(lambda _e: session.step_once())
+        self.reset.on_click(lambda _e: session.reset())
+        self.save.on_click(lambda _e: session.save_run())
+        self._on(self.speed, session.set_speed)
+        self._on(self.controller, session.set_controller)
+        self._on(self.compare, session.set_compare)
+        self._on(self.scenario, session.set_scenario)
 
     def _wire_knob(self, w: KnobWidget) -> None:
-        app, key = self.app, w.knob.key
-        self._on(w.slider, lambda pos: app.set_knob(key, w.knob.from_slider(pos)) if key != "disturbance"
-                 else app.set_disturbance(amplitude=w.knob.from_slider(pos)))
+        session, key = self.session, w.knob.key
+        self._on(w.slider, lambda pos: session.set_knob(key, w.knob.from_slider(pos)) if key != "disturbance"
+                 else session.set_disturbance(amplitude=w.knob.from_slider(pos)))
 
         @w.form.on_submit
         def _(_event):
             text = w.box.value
             if key == "disturbance":
                 try:
-                    app.set_disturbance(amplitude=AMPLITUDE.check(text))
+                    session.set_disturbance(amplitude=AMPLITUDE.check(text))
                     error = None
                 except ValueError as exc:
                     error = str(exc)
-                    app.notices.error(key, error)
+                    session.notices.error(key, error)
                 else:
-                    app.notices.clear_error(key)
+                    session.notices.clear_error(key)
             else:
-                error = app.submit(key, text)
+                error = session.submit(key, text)
             w.show_error(error)
             if error is not None:  # the box shows the value in force again
                 self._local.syncing = True
@@ -170,11 +171,11 @@ class Controls:
                     self._local.syncing = False
 
     # ---------------------------------------------------------------- simulation thread
-    def rebuild(self, app) -> None:
+    def rebuild(self, session) -> None:
         """The live controls of the runs now on screen. A folder is made again only when its
         controls changed (another scenario's stages or ranges); a control that only became
         (un)usable is switched in place, so widgets a page is using survive a reset."""
-        knobs = app.knobs
+        knobs = session.knobs
         stages = [knobs[k] for k in ("noise_scale", "wind_speed", "turbulence", "motor_tau") if k in knobs]
         groups = {"plant": ("Plant and disturbances", [knobs["payload_mass"], AMPLITUDE], True),
                   "stages": ("Sensing, wind and motors", stages, True),
@@ -194,65 +195,65 @@ class Controls:
                 with self.gui.add_folder(title, expand_by_default=expand, order=ORDER[group]) as folder:
                     self._folders[group] = folder
                     for k in group_knobs:
-                        widgets[k.key] = self._add(k, self._value(app, k))
+                        widgets[k.key] = self._add(k, self._value(session, k))
                     if group == "plant":
-                        self._add_switches(app)
+                        self._add_switches(session)
                 self._signatures[group] = signature
         self.knob_widgets = widgets
         self.dist = widgets["disturbance"].slider
-        self.sync(app)
+        self.sync(session)
 
-    def _add_switches(self, app) -> None:
-        d, gui = app.disturbance, self.gui
+    def _add_switches(self, session) -> None:
+        d, gui = session.disturbance, self.gui
         self.d_force = gui.add_checkbox("Payload force", d.payload_force)
         self.d_moment = gui.add_checkbox("Payload moment", d.payload_moment)
         self.d_quads = gui.add_checkbox("Quadrotors (force + moment)", d.quads)
-        self._on(self.d_force, lambda v: self.app.set_disturbance(payload_force=v))
-        self._on(self.d_moment, lambda v: self.app.set_disturbance(payload_moment=v))
-        self._on(self.d_quads, lambda v: self.app.set_disturbance(quads=v))
+        self._on(self.d_force, lambda v: self.session.set_disturbance(payload_force=v))
+        self._on(self.d_moment, lambda v: self.session.set_disturbance(payload_moment=v))
+        self._on(self.d_quads, lambda v: self.session.set_disturbance(quads=v))
 
     def _add(self, knob, value) -> KnobWidget:
         w = KnobWidget(self, self.gui, knob, value)
         self._wire_knob(w)
         return w
 
-    def _value(self, app, knob):
+    def _value(self, session, knob):
         if knob.key == "disturbance":
-            return app.disturbance.amplitude
+            return session.disturbance.amplitude
         if knob.kind == "tunable":
-            return self._tunable_value(app, knob)
-        return knob_value(app.runner, knob)
+            return self._tunable_value(session, knob)
+        return knob_value(session.runner, knob)
 
     @staticmethod
-    def _tunable_value(app, knob):
-        values = [knob_value(r, knob) for r in app.lanes]
+    def _tunable_value(session, knob):
+        values = [knob_value(r, knob) for r in session.lanes]
         return next((v for v in values if v is not None), None)
 
     @property
     def mass(self):
         return self.knob_widgets["payload_mass"].slider
 
-    def sync(self, app) -> None:
+    def sync(self, session) -> None:
         """Widgets to the applied values and the notices of this run."""
         self._local.syncing = True
         try:
-            errors = app.notices.snapshot()
+            errors = session.notices.snapshot()
             for key, w in self.knob_widgets.items():
-                w.sync(self._value(app, w.knob), errors.get(key))
-            d = app.disturbance
+                w.sync(self._value(session, w.knob), errors.get(key))
+            d = session.disturbance
             pairs = [(self.d_force, d.payload_force), (self.d_moment, d.payload_moment), (self.d_quads, d.quads),
-                     (self.controller, app.controller_name), (self.compare, app.compare_name or COMPARE_NONE),
-                     (self.scenario, app.scenario_name)]
+                     (self.controller, session.controller_name), (self.compare, session.compare_name or COMPARE_NONE),
+                     (self.scenario, session.scenario_name)]
             for handle, value in pairs:
                 if handle.value != value:
                     if handle is self.scenario and value not in handle.options:
-                        handle.options = tuple(app.scenarios)
+                        handle.options = tuple(session.scenarios)
                     handle.value = value
-            label = "Resume" if app.paused else "Pause"
+            label = "Resume" if session.paused else "Pause"
             if self.pause.label != label:
                 self.pause.label = label
-            if self.saved.content != app.notices.message:
-                self.saved.content = app.notices.message
+            if self.saved.content != session.notices.message:
+                self.saved.content = session.notices.message
         finally:
             self._local.syncing = False
 
