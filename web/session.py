@@ -9,10 +9,9 @@ noise, wind, turbulence, motor time constant; speed and pause too, as events tha
 so a saved run holds the scenario as it was built plus the timed event list, and
 `sandbox run --replay-events DIR` reproduces it bit for bit.
 
-Threads: any thread may call the setters (web/commands.py): they check the value (a refusal comes
-back at once, for the message beside the box) and only append to the queue. One thread at a time (the
-simulation thread, or a test calling `apply_pending` / `advance`) touches the runners and the plants
-(PyBullet); it applies queued commands in order, at a control-step boundary, under `lock`.
+Threads: any thread may call the setters (web/commands.py), which check and queue. One thread at a
+time (the simulation thread, or a test calling `apply_pending` / `advance`) touches the runners and
+the plants (PyBullet): it applies queued commands in order, at a control-step boundary, under `lock`.
 """
 
 from __future__ import annotations
