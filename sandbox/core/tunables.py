@@ -52,14 +52,14 @@ class Tunable:
         try:
             v = float(value.strip() if isinstance(value, str) else value)
         except (TypeError, ValueError):
-            raise ValueError(f"{self.name}: not a number: {value!r}; allowed: {self.allowed()}") from None
+            raise ValueError(f"{self.label}: not a number: {str(value).strip()!r}; allowed: {self.allowed()}") from None
         if not math.isfinite(v):
-            raise ValueError(f"{self.name}: not a finite number: {value!r}; allowed: {self.allowed()}")
+            raise ValueError(f"{self.label}: not a finite number: {value!r}; allowed: {self.allowed()}")
         if v == 0.0 and self.zero_allowed:
             return 0.0
         above = v > self.low if self.low_open else v >= self.low
         if not (above and v <= self.high):
-            raise ValueError(f"{self.name}: {_g(v)} is out of range; allowed: {self.allowed()}")
+            raise ValueError(f"{self.label}: {_g(v)} is out of range; allowed: {self.allowed()}")
         return v
 
     def slider_range(self) -> tuple[float, float]:
