@@ -34,6 +34,7 @@ from sandbox.config.disturbance import (
 )
 from sandbox.disturbances.expression import compile_expression
 from sandbox.core.errors import ConfigError
+from sandbox.core.jit import jit
 from sandbox.core.tunables import Tunable, TunableSet
 
 NOISE_SINUSOIDS = 32  # K; enough for a noise-like signal, cheap enough for 1000-step blocks
@@ -237,15 +238,23 @@ def _band_limited_noise(term: NoiseTerm, copies: int, noise_key: tuple) -> Signa
     amplitude = term.std * math.sqrt(2.0 / NOISE_SINUSOIDS)
 
     def noise(t: np.ndarray) -> np.ndarray:
-        t_column = t[:, None]
-        out = np.zeros((t.size, copies))
-        # An explicit loop rather than a matrix product: BLAS may sum in a shape-dependent order,
-        # which would break bit-identical values across block splits.
-        for omega, phase in zip(omegas, phases):
-            out += np.sin(omega * t_column + phase)
-        return amplitude * out
+        out = np.empty((t.size, copies))
+        sum_of_sines(np.ascontiguousarray(t, dtype=float), omegas, phases, amplitude, out)
+        return out
 
     return noise
+
+
+@jit
+def sum_of_sines(t, omegas, phases, amplitude, out):
+    """out[i, c] = amplitude * sum_k sin(omegas[k, c] t[i] + phases[k, c]), summed in k's order
+    (a fixed order, so any block split gives the same bits)."""
+    for i in range(t.shape[0]):
+        for c in range(out.shape[1]):
+            total = 0.0
+            for k in range(omegas.shape[0]):
+                total += np.sin(omegas[k, c] * t[i] + phases[k, c])
+            out[i, c] = amplitude * total
 
 
 def _zigzag(k: int) -> int:
