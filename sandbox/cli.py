@@ -339,6 +339,14 @@ CONTROLLER_HELP = (f"controller: {', '.join(controller_names())}, or the import 
                    "(docs/guides/your-controller.md); default: the scenario's controller.name")
 
 
+def _many_runs_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of the commands that run many runs (sweep, atlas): where, on what, and resuming."""
+    parser.add_argument("--out", required=True, help="output folder")
+    parser.add_argument("--workers", type=int, help="local worker processes (default: all cores)")
+    parser.add_argument("--resume", action="store_true", help="run only the runs DIR does not hold yet")
+    parser.add_argument("--scheduler", metavar="tcp://HOST:8786", help="run on this dask.distributed scheduler")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="sandbox", description=__doc__.splitlines()[0],
                      epilog="`sandbox COMMAND --help` for each command's options. Exit codes: 0 completed, "
@@ -420,19 +428,13 @@ def build_parser() -> argparse.ArgumentParser:
     sweep = sub.add_parser("sweep", help="a parameter sweep: the cartesian product of a sweep file's axes, "
                            "one process per run; DIR/results.csv, DIR/runs/<run_id>/, DIR/summary.png")
     sweep.add_argument("sweep", help="sweep file (docs/guides/sweeps.md)")
-    sweep.add_argument("--out", required=True, help="output folder")
-    sweep.add_argument("--workers", type=int, help="local worker processes (default: all cores)")
-    sweep.add_argument("--resume", action="store_true", help="run only the runs DIR does not hold yet")
-    sweep.add_argument("--scheduler", metavar="tcp://HOST:8786", help="run on this dask.distributed scheduler")
+    _many_runs_arguments(sweep)
     sweep.add_argument("--format", metavar="png,pdf,svg", help="figure formats, comma-separated (default png, 300 dpi)")
     sweep.set_defaults(func=cmd_sweep)
     atlas = sub.add_parser("atlas", help="a robustness atlas: two scenario fields over a grid of cells, every "
                            "controller and seed per cell (metrics only); DIR/cells.csv, DIR/atlas.png and .pdf")
     atlas.add_argument("atlas", help="atlas file (docs/guides/atlas.md)")
-    atlas.add_argument("--out", required=True, help="output folder")
-    atlas.add_argument("--workers", type=int, help="local worker processes (default: all cores)")
-    atlas.add_argument("--resume", action="store_true", help="run only the runs DIR does not hold yet")
-    atlas.add_argument("--scheduler", metavar="tcp://HOST:8786", help="run on this dask.distributed scheduler")
+    _many_runs_arguments(atlas)
     atlas.set_defaults(func=cmd_atlas)
     serve = sub.add_parser("serve", help="live-tuning web app (Viser): 3D scene, sliders, plots; prints its URL")
     serve.add_argument("scenario", nargs="?",

@@ -8,13 +8,24 @@ holds over physics step k of the control step. The same source runs with NUMBA_D
 
 from __future__ import annotations
 
-import numba
 import numpy as np
 
+from sandbox.core.jit import jit
 from sandbox.actuation.mixer import mix
 
 
-@numba.njit(cache=True)
+@jit
+def body_wrench(applied, i, row):
+    """Quadrotor i's body wrench [0, 0, f, M_x, M_y, M_z] from its applied [f, M] (thrust along body z)."""
+    row[0] = 0.0
+    row[1] = 0.0
+    row[2] = applied[i, 0]
+    row[3] = applied[i, 1]
+    row[4] = applied[i, 2]
+    row[5] = applied[i, 3]
+
+
+@jit
 def wrench_step(f, M, f_lo, f_hi, m_max, table, applied, reduced):
     """`wrench`: thrust and moment appear exactly, clipped to [f_lo, f_hi] and +-m_max per axis.
 
@@ -53,15 +64,10 @@ def wrench_step(f, M, f_lo, f_hi, m_max, table, applied, reduced):
         reduced[i, 1] = tilt
     for k in range(table.shape[0]):
         for i in range(n):
-            table[k, i, 0] = 0.0
-            table[k, i, 1] = 0.0
-            table[k, i, 2] = applied[i, 0]
-            table[k, i, 3] = applied[i, 1]
-            table[k, i, 4] = applied[i, 2]
-            table[k, i, 5] = applied[i, 3]
+            body_wrench(applied, i, table[k, i])
 
 
-@numba.njit(cache=True)
+@jit
 def rotor_step(f, M, w, A, B, u_lo, u_hi, tilt_first, motor, table, w_cmd, reduced, limit, applied):
     """`rotors`: mix (f, M) into speed commands w_cmd, then run the motors over the control step.
 
@@ -83,7 +89,7 @@ def rotor_step(f, M, w, A, B, u_lo, u_hi, tilt_first, motor, table, w_cmd, reduc
     run_motors(w, w_cmd, A, motor, table, applied)
 
 
-@numba.njit(cache=True)
+@jit
 def speed_step(w_req, w_lo, w_hi, w, A, motor, table, w_cmd, reduced, limit, applied):
     """Rotor speeds commanded directly (a learning agent's `rotors` action), with no mixer: each
     w_req (n, 4) rad/s is clipped to [w_lo, w_hi] into w_cmd, then the motors run as in
@@ -107,7 +113,7 @@ def speed_step(w_req, w_lo, w_hi, w, A, motor, table, w_cmd, reduced, limit, app
     run_motors(w, w_cmd, A, motor, table, applied)
 
 
-@numba.njit(cache=True)
+@jit
 def run_motors(w, w_cmd, A, motor, table, applied):
     """The motors over one control step towards the held speed commands w_cmd (`rotor_step`)."""
     n = w_cmd.shape[0]
@@ -126,9 +132,4 @@ def run_motors(w, w_cmd, A, motor, table, applied):
             for r in range(4):
                 applied[i, r] = (A[r, 0] * mean_sq[0] + A[r, 1] * mean_sq[1]
                                  + A[r, 2] * mean_sq[2] + A[r, 3] * mean_sq[3])
-            table[k, i, 0] = 0.0
-            table[k, i, 1] = 0.0
-            table[k, i, 2] = applied[i, 0]
-            table[k, i, 3] = applied[i, 1]
-            table[k, i, 4] = applied[i, 2]
-            table[k, i, 5] = applied[i, 3]
+            body_wrench(applied, i, table[k, i])

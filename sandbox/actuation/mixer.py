@@ -30,9 +30,9 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
 
+from sandbox.core.jit import jit
 from sandbox.actuation.layout import RotorLayout
 from sandbox.core.errors import ConfigError
 
@@ -61,7 +61,7 @@ def mixer_matrix(allocation: np.ndarray, names: tuple[str, ...]) -> np.ndarray:
     return inverse
 
 
-@numba.njit(cache=True)
+@jit
 def _lexmax(cx, cy, r, count, x_lo, x_hi):
     """Largest x, then largest y, over {cx_k x + cy_k y <= r_k for k < count, x_lo <= x <= x_hi,
     0 <= y <= 1}, a convex polygon: its lexicographic maximum is a vertex, the meeting point of two
@@ -96,7 +96,7 @@ def _lexmax(cx, cy, r, count, x_lo, x_hi):
     return min(max(best_x, x_lo), x_hi), min(max(best_y, 0.0), 1.0)
 
 
-@numba.njit(cache=True)
+@jit
 def _box_rows(base, d, e, lo, hi, cx, cy, r):
     """Rows k = 0..7 of `_lexmax` for lo <= base_j + x d_j + y e_j <= hi, j = 0..3."""
     for j in range(4):
@@ -104,7 +104,7 @@ def _box_rows(base, d, e, lo, hi, cx, cy, r):
         cx[2 * j + 1], cy[2 * j + 1], r[2 * j + 1] = -d[j], -e[j], base[j] - lo
 
 
-@numba.njit(cache=True)
+@jit
 def _pair_rows(b, d, e, lo, hi, cx, cy, r):
     """Rows k = 0..11 of `_lexmax` in (alpha, beta) for "some f' puts f' b + alpha d + beta e inside":
     max_j (lo - alpha d_j - beta e_j)/b_j <= min_k (hi - alpha d_k - beta e_k)/b_k, one row per
@@ -119,7 +119,7 @@ def _pair_rows(b, d, e, lo, hi, cx, cy, r):
                 row += 1
 
 
-@numba.njit(cache=True)
+@jit
 def _interval(base, e, lo, hi):
     """[y_min, y_max]: the y in [0, 1] with lo <= base_j + y e_j <= hi for every j (empty if
     y_min > y_max; base + 0 e need not fit). A rotor that e leaves alone must fit as it is, up
@@ -138,7 +138,7 @@ def _interval(base, e, lo, hi):
     return y_min, y_max
 
 
-@numba.njit(cache=True)
+@jit
 def mix(f, M, B, u_lo, u_hi, tilt_first, w_cmd, reduced, limit):
     """Rotor speed commands for n quadrotors. Inputs: f (n,) N, M (n, 3) N m body frame, B (4, 4)
     = A^-1, u_lo/u_hi the squared speed limits, tilt_first the desaturation order. Outputs, written

@@ -22,13 +22,13 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
 
+from sandbox.core.jit import jit
 from sandbox.aero.wind import wind_at
 
 
-@numba.njit(cache=True)
+@jit
 def add_downwash(x, R, thrust, targets, rho, disk_area, decay, spread, air, skip_self):
     """air[b] += the wakes of every quadrotor i at targets[b] (targets[b] is quadrotor b itself for
     b < skip_self, whose own wake is left out). x, R, thrust: the n quadrotors' positions,
@@ -61,7 +61,7 @@ def add_downwash(x, R, thrust, targets, rho, disk_area, decay, spread, air, skip
             air[b, 2] += u * az
 
 
-@numba.njit(cache=True)
+@jit
 def body_drag(v, R, air, c, force):
     """force (3,) = -|v_a| c * v_a in the body frame, v_a = R^T (v - air)."""
     dx, dy, dz = v[0] - air[0], v[1] - air[1], v[2] - air[2]
@@ -82,7 +82,7 @@ C_QUAD, C_PAYLOAD, K_D, K_Z, DOWNWASH, RHO, DISK_AREA, DECAY, SPREAD = 0, 3, 6, 
 COEFFICIENTS = 13
 
 
-@numba.njit(cache=True)
+@jit
 def aero_step(t, x, v, R, Omega, x0, v0, R0, thrust, rotor_speeds, frame, speed, gusts, lines, coefficients, hubs,
               wrench, air):
     """One control step for n quadrotors and the payload, from the state at its start.

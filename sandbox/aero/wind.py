@@ -25,9 +25,9 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
 
+from sandbox.core.jit import jit
 from sandbox.aero import dryden
 from sandbox.config.aero import WindConfig
 
@@ -38,7 +38,7 @@ SHAPES = {"one_minus_cosine": 0, "rectangle": 1, "triangle": 2}
 MAX_FREQUENCY_HZ = 25.0
 
 
-@numba.njit(cache=True)
+@jit
 def _gust_shape(shape, tau):
     if shape == 0:
         return 0.5 * (1.0 - math.cos(2.0 * math.pi * tau))
@@ -47,7 +47,7 @@ def _gust_shape(shape, tau):
     return 1.0 - abs(2.0 * tau - 1.0)
 
 
-@numba.njit(cache=True)
+@jit
 def wind_at(t, px, py, pz, frame, speed, gusts, lines):
     """w(t, p) of the module docstring at one point. frame (4, 3): the mean wind, then the axes
     e_u, e_v, e3; speed: U; gusts (G, 6): start, duration, shape code, velocity; lines (3, 3, K):
@@ -72,7 +72,7 @@ def wind_at(t, px, py, pz, frame, speed, gusts, lines):
     return wx, wy, wz
 
 
-@numba.njit(cache=True)
+@jit
 def _wind_kernel(times, positions, frame, speed, gusts, lines, out):
     """out[p] = w(times[p], positions[p]) for every point p."""
     for p in range(positions.shape[0]):

@@ -24,13 +24,13 @@ with the same update, and a missing sample simply lets the covariance grow.
 
 from __future__ import annotations
 
-from numba import njit
 import numpy as np
 
+from sandbox.core.jit import jit
 from sandbox.estimation import so3
 
 
-@njit(cache=True)
+@jit
 def propagate_covariance(P, R, s, tau, qa, qb):
     """P <- Phi P Phi^T + Q with Phi = [[I, M], [0, I]], M = s tau R (module docstring).
 
@@ -64,7 +64,7 @@ def propagate_covariance(P, R, s, tau, qa, qb):
             P[3 + j, i] += c
 
 
-@njit(cache=True)
+@jit
 def update(R, beta, P, R_meas, r):
     """Fuse one attitude measurement R_meas (noise variance r per axis) into (R, beta, P).
 
@@ -104,7 +104,7 @@ def update(R, beta, P, R_meas, r):
     so3.symmetrise(P)
 
 
-@njit(cache=True)
+@jit
 def rotate_by_rate(R, rate, tau, out):
     """out = R exp([rate tau]_x): R carried over tau at a constant body rate."""
     so3.rotate_right(R, rate[0] * tau, rate[1] * tau, rate[2] * tau, out)

@@ -16,10 +16,10 @@ from __future__ import annotations
 
 import math
 
-from numba import njit
+from sandbox.core.jit import jit
 
 
-@njit(cache=True)
+@jit
 def cable_state(x0, v0, R0, Omega0, x, v, rho, q, omega):
     """q (n, 3) and omega (n, 3) from the payload pose and twist and the quadrotor positions and
     velocities (world frame; Omega0 in the payload frame, rho (n, 3) in the payload frame)."""

@@ -30,8 +30,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 
+from sandbox.core.jit import jit
 from sandbox.estimation import attitude, so3, translation
 from sandbox.estimation.cable import cable_state
 from sandbox.estimation.tension import TensionObserver
@@ -208,7 +208,7 @@ class KinematicFilter:
 _NO_ACCEL = np.zeros((1, 3))  # the accelerometer argument of a filter without an IMU (never read)
 
 
-@njit(cache=True)
+@jit
 def _views(ws, dims):
     """The workspace parts of `workspace_layout`, as arrays of their shapes (views, no copies)."""
     n, d, lag = dims[0], dims[1], dims[2]
@@ -222,7 +222,7 @@ def _views(ws, dims):
             ws[o[12]:o[13]].reshape((n, 3)), ws[o[13]:o[13] + 7])
 
 
-@njit(cache=True)
+@jit
 def _world_acceleration(R, force, g, u):
     """u[b] = R[b] f[b] - g e3: the measured acceleration in the world frame."""
     for b in range(R.shape[0]):
@@ -231,7 +231,7 @@ def _world_acceleration(R, force, g, u):
         u[b, 2] -= g
 
 
-@njit(cache=True)
+@jit
 def _step(k, fresh, z_pos, z_rot, valid, gyro, accel, ws, dims, out):
     X, P, F1, Qt, Fh, Ra, Ba, Pa, Rc, ring, Xc, ringa, rho, noise = _views(ws, dims)
     dt, r_pos, r_att, qa, qb_quad, qb_payload, g = (noise[0], noise[1], noise[2], noise[3], noise[4], noise[5],

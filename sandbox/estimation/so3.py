@@ -11,13 +11,14 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+
+from sandbox.core.jit import jit
 
 # Below this angle (rad) exp and log use their Taylor series: the closed forms divide by theta.
 SMALL_ANGLE = 1e-6
 
 
-@njit(cache=True)
+@jit
 def rodrigues(x, y, z):
     """The nine entries (row by row) of exp([w]_x), w = (x, y, z), by Rodrigues' formula:
     I + a [w]_x + b [w]_x^2 with a = sin(th)/th, b = (1 - cos(th))/th^2 and [w]_x^2 = w w^T - th^2 I.
@@ -35,7 +36,7 @@ def rodrigues(x, y, z):
             -a * y + b * x * z, a * x + b * y * z, 1.0 + b * (z * z - th2))
 
 
-@njit(cache=True)
+@jit
 def rotate_right(r, x, y, z, out):
     """out = R exp([w]_x), w = (x, y, z) (out must not alias R)."""
     e = rodrigues(x, y, z)
@@ -44,7 +45,7 @@ def rotate_right(r, x, y, z, out):
             out[i, j] = r[i, 0] * e[j] + r[i, 1] * e[3 + j] + r[i, 2] * e[6 + j]
 
 
-@njit(cache=True)
+@jit
 def rotate_left(r, x, y, z, out):
     """out = exp([w]_x) R, w = (x, y, z) (out must not alias R)."""
     e = rodrigues(x, y, z)
@@ -53,7 +54,7 @@ def rotate_left(r, x, y, z, out):
             out[i, j] = e[3 * i] * r[0, j] + e[3 * i + 1] * r[1, j] + e[3 * i + 2] * r[2, j]
 
 
-@njit(cache=True)
+@jit
 def copy3(src, dst):
     """dst[:] = src for 3x3, as a loop (a slice assignment costs ~10x more in numba)."""
     for i in range(3):
@@ -61,7 +62,7 @@ def copy3(src, dst):
             dst[i, j] = src[i, j]
 
 
-@njit(cache=True)
+@jit
 def log(r, out):
     """out = vee(log(R)), the rotation vector of R (angle in [0, pi]).
 
@@ -99,7 +100,7 @@ def log(r, out):
             out[j] = sign * th * col[j] / norm
 
 
-@njit(cache=True)
+@jit
 def matmul_bt(a, b, out):
     """out = a b^T for 3x3."""
     for i in range(3):
@@ -107,7 +108,7 @@ def matmul_bt(a, b, out):
             out[i, j] = a[i, 0] * b[j, 0] + a[i, 1] * b[j, 1] + a[i, 2] * b[j, 2]
 
 
-@njit(cache=True)
+@jit
 def orthonormalise(r):
     """Pull R back onto SO(3) after many products: one Gram-Schmidt pass on its columns (a
     correction of round-off size, so the order of columns does not matter)."""
@@ -126,7 +127,7 @@ def orthonormalise(r):
     r[2, 2] = r[0, 0] * r[1, 1] - r[1, 0] * r[0, 1]
 
 
-@njit(cache=True)
+@jit
 def inv3_sym(s, out):
     """out = S^-1 for a symmetric positive definite 3x3 S (adjugate / determinant). numba's
     np.linalg needs SciPy's LAPACK, which the project does not depend on."""
@@ -144,7 +145,7 @@ def inv3_sym(s, out):
     out[2, 2] = (a * d - b * b) / det
 
 
-@njit(cache=True)
+@jit
 def symmetrise(P):
     """P <- (P + P^T) / 2. Round-off leaves P a little asymmetric, and with a near-exact sensor
     (r -> 0) a Kalman update amplifies the antisymmetric part step after step (it grew 2.6x per step

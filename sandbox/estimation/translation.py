@@ -29,8 +29,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
+from sandbox.core.jit import jit
 from sandbox.estimation import so3
 
 
@@ -54,7 +54,7 @@ def process_noise(d: int, tau: float, q: float) -> np.ndarray:
     return qm
 
 
-@njit(cache=True)
+@jit
 def transition_means(X, F):
     """X[b, j] <- F X[b, j] for every body b and axis j."""
     nb, _, d = X.shape
@@ -70,7 +70,7 @@ def transition_means(X, F):
                 X[b, j, i] = tmp[i]
 
 
-@njit(cache=True)
+@jit
 def predict(X, P, F, Q):
     """One step for every body: X[b, j] <- F X[b, j], P[b] <- F P[b] F^T + Q[b]."""
     nb, _, d = X.shape
@@ -91,7 +91,7 @@ def predict(X, P, F, Q):
                 P[b, i, k] = acc + Q[b, i, k]
 
 
-@njit(cache=True)
+@jit
 def update(X, P, z, valid, r):
     """Fuse the position measurements z[b] (3,) of the bodies with valid[b], noise variance r.
 
@@ -117,7 +117,7 @@ def update(X, P, z, valid, r):
         so3.symmetrise(P[b])
 
 
-@njit(cache=True)
+@jit
 def extrapolate(X, F, position, velocity):
     """The estimate tau ahead without new data: (p, v) of F(tau) X[b, j], into (nb, 3) arrays."""
     nb, _, d = X.shape
@@ -132,7 +132,7 @@ def extrapolate(X, F, position, velocity):
             velocity[b, j] = v
 
 
-@njit(cache=True)
+@jit
 def add_input(X, tau, u):
     """The measured acceleration u[b] (3,) (world frame) over tau, into every body's means:
     p += tau^2 / 2 u, v += tau u (the input matrix G = (tau^2/2, tau, 0) of the IMU model)."""
@@ -143,7 +143,7 @@ def add_input(X, tau, u):
             X[b, j, 1] += tau * u[b, j]
 
 
-@njit(cache=True)
+@jit
 def advance_means(X, F, tau, u):
     """X[b, j] <- F X[b, j] + G u[b, j]: the means one step on, without their covariance."""
     transition_means(X, F)

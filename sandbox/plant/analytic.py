@@ -24,7 +24,7 @@ import numpy as np
 from sandbox.core.conventions import E3, cross
 from sandbox.plant.integrators import INTEGRATORS
 from sandbox.plant.lee_dynamics import Inputs, Model, dynamics
-from sandbox.plant.tunables import payload_tunables
+from sandbox.plant.common import scaled_inertia, start_plant
 from sandbox.plant.spec import InitialState, PlantSpec
 from sandbox.core.state import StateView, state_layout, state_size
 
@@ -33,14 +33,8 @@ class AnalyticPlant:
     drives = "quadrotors"  # its wrench rows: row 0 the payload, rows 1..n the quadrotors
 
     def __init__(self, spec: PlantSpec, initial: InitialState, integrator: str = "rk4"):
-        self.spec = spec
-        self.tunables = payload_tunables(self)
-        self.n = n = spec.rho.shape[0]
-        self.dt = 1.0 / spec.physics_hz
-        self.t = 0.0
-        self.quad = spec.quad
-        self.layout = state_layout(n)
-        self.truth = np.zeros(state_size(n))
+        start_plant(self, spec)
+        n = self.n
         # Taut, unbreakable cables (the scenario loader refuses slack or breaking cables here).
         self.taut, self.broken, self.events = np.ones(n), np.zeros(n), []
         self._step = INTEGRATORS[integrator]
@@ -99,10 +93,9 @@ class AnalyticPlant:
     def set_payload_mass(self, mass: float, inertia_diag: np.ndarray | None = None) -> None:
         """Change the true payload (the web slider); inertia scales with mass unless given. The
         payload body keeps its pose and velocity; only the composite centre of mass moves."""
-        if inertia_diag is None:
-            inertia_diag = self.payload_inertia * (mass / self.payload_mass)
+        inertia = scaled_inertia(self, mass, inertia_diag)
         x0, v0 = self._payload_point_state()
-        self._set_composite(mass, np.asarray(inertia_diag, dtype=float))
+        self._set_composite(mass, inertia)
         R0, Omega0 = self._R()[0], self._Omega()[0]
         self.y[self._slices["xc"]] = x0 + R0 @ self._c
         self.y[self._slices["vc"]] = v0 + R0 @ cross(Omega0, self._c)

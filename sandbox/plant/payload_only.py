@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from sandbox.plant.quiet import quiet_native_stdout
-from sandbox.plant.tunables import payload_tunables
+from sandbox.plant.common import start_plant
 from sandbox.plant.spec import InitialState, PlantSpec
 from sandbox.core.state import StateView, state_layout, state_size
 
@@ -21,21 +21,15 @@ with quiet_native_stdout():
     import pybullet as pb
 
 from sandbox.core.conventions import cross, quat_xyzw_from_matrix
-from sandbox.plant.pybullet_plant import ORIGIN, SOLVERS
+from sandbox.plant.pybullet_plant import ORIGIN, SOLVERS, disconnect, set_payload_dynamics
 
 
 class PayloadOnlyPlant:
     drives = "payload"  # its wrench row 0 is the payload; there are no quadrotor bodies
 
     def __init__(self, spec: PlantSpec, initial: InitialState):
-        self.spec = spec
-        self.tunables = payload_tunables(self)
-        self.n = n = spec.rho.shape[0]
-        self.dt = 1.0 / spec.physics_hz
-        self.t = 0.0
-        self.quad = spec.quad
-        self.layout = state_layout(n)
-        self.truth = np.zeros(state_size(n))
+        start_plant(self, spec)
+        n = self.n
         self._q_body = initial.q @ initial.R0  # rows R0^T q_i: fixed in the payload frame
         self.taut, self.broken, self.events = np.ones(n), np.zeros(n), []
         self.rest_thrust = np.zeros(n)
@@ -53,12 +47,7 @@ class PayloadOnlyPlant:
         self._tension = np.asarray(initial.tension, dtype=float).copy()
 
     def set_payload_mass(self, mass: float, inertia_diag: np.ndarray | None = None) -> None:
-        if inertia_diag is None:
-            inertia_diag = np.asarray(self.payload_inertia) * (mass / self.payload_mass)
-        self.payload_mass = float(mass)
-        self.payload_inertia = np.asarray(inertia_diag, dtype=float)
-        pb.changeDynamics(self.payload, -1, mass=self.payload_mass, localInertiaDiagonal=list(self.payload_inertia),
-                          physicsClientId=self.client)
+        set_payload_dynamics(self, mass, inertia_diag)
 
     def apply(self, wrench: np.ndarray, cable_forces: np.ndarray | None = None) -> None:
         """Hold the payload's body-frame wrench (row 0 of `wrench`); `cable_forces` (mu_d, world)
@@ -107,6 +96,4 @@ class PayloadOnlyPlant:
         return StateView(self.read().copy(), self.n)
 
     def close(self) -> None:
-        if self.client is not None and pb.isConnected(self.client):
-            pb.disconnect(self.client)
-        self.client = None
+        disconnect(self)

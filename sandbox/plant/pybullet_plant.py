@@ -28,7 +28,7 @@ with quiet_native_stdout():  # importing pybullet prints its build time from C
 from sandbox.core.conventions import E3, quat_xyzw_from_matrix
 from sandbox.plant.cables import CableStatus, add_rod, add_slack
 from sandbox.plant.readout import BODY_FIELDS, fill_state
-from sandbox.plant.tunables import payload_tunables
+from sandbox.plant.common import scaled_inertia, start_plant
 from sandbox.plant.spec import InitialState, PlantSpec
 from sandbox.core.state import StateView, state_size
 
@@ -36,19 +36,29 @@ SOLVERS = {"dantzig": pb.CONSTRAINT_SOLVER_LCP_DANTZIG, "pgs": pb.CONSTRAINT_SOL
 ORIGIN = (0.0, 0.0, 0.0)
 
 
+def set_payload_dynamics(plant, mass: float, inertia_diag) -> None:
+    """The payload body's mass and inertia in PyBullet (the PyBullet and the payload-only plants).
+    Mass and inertia go together: changeDynamics with localInertiaDiagonal and no mass sets the mass to 0."""
+    inertia = scaled_inertia(plant, mass, inertia_diag)
+    plant.payload_mass, plant.payload_inertia = float(mass), inertia
+    pb.changeDynamics(plant.payload, -1, mass=plant.payload_mass, localInertiaDiagonal=list(inertia),
+                      physicsClientId=plant.client)
+
+
+def disconnect(plant) -> None:
+    """End the plant's PyBullet client (once; later calls do nothing)."""
+    if plant.client is not None and pb.isConnected(plant.client):
+        pb.disconnect(plant.client)
+    plant.client = None
+
+
 class PyBulletPlant:
     drives = "quadrotors"  # what its wrench rows act on: row 0 the payload, rows 1..n the quadrotors
 
     def __init__(self, spec: PlantSpec, initial: InitialState):
-        self.spec = spec
-        self.tunables = payload_tunables(self)
-        self.n = spec.rho.shape[0]
-        self.dt = 1.0 / spec.physics_hz
-        self.quad = spec.quad
-        self.truth = np.zeros(state_size(self.n))
+        start_plant(self, spec)
         with quiet_native_stdout():
             self.client = pb.connect(pb.DIRECT)
-            self.t = 0.0
             self._build(initial)
 
     # ----------------------------------------------------------------- construction
@@ -117,13 +127,7 @@ class PyBulletPlant:
 
     def set_payload_mass(self, mass: float, inertia_diag: np.ndarray | None = None) -> None:
         """Change the true payload (a live control or a scenario event). Inertia scales with mass unless given."""
-        if inertia_diag is None:
-            inertia_diag = np.asarray(self.payload_inertia) * (mass / self.payload_mass)
-        self.payload_mass = float(mass)
-        self.payload_inertia = np.asarray(inertia_diag, dtype=float)
-        # Mass and inertia go together: changeDynamics with localInertiaDiagonal and no mass sets the mass to 0.
-        pb.changeDynamics(self.payload, -1, mass=self.payload_mass, localInertiaDiagonal=list(self.payload_inertia),
-                          physicsClientId=self.client)
+        set_payload_dynamics(self, mass, inertia_diag)
 
     # ----------------------------------------------------------------- actuation
     def apply(self, wrench: np.ndarray, cable_forces: np.ndarray | None = None) -> None:
@@ -228,6 +232,4 @@ class PyBulletPlant:
         return StateView(self.read().copy(), self.n)
 
     def close(self) -> None:
-        if self.client is not None and pb.isConnected(self.client):
-            pb.disconnect(self.client)
-        self.client = None
+        disconnect(self)

@@ -6,10 +6,11 @@ gyro.py)."""
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from sandbox.core.jit import jit
 
 
-@njit(cache=True)
+@jit
 def mocap_sample(truth, pos_idx, rot_idx, d_pos, d_rot, u, row, dropout, position, rotation, valid):
     """For every body b, with the noise of sample `row` of the blocks: position = p_b + d_pos[row, b],
     rotation = R_b d_rot[row, b] (the noise rotation on the right, i.e. about body axes),
@@ -26,7 +27,7 @@ def mocap_sample(truth, pos_idx, rot_idx, d_pos, d_rot, u, row, dropout, positio
         valid[b] = u[row, b] >= dropout
 
 
-@njit(cache=True)
+@jit
 def gyro_reading(truth, omega_idx, bias, draws, row, sigma, sigma_walk, walk_first, rate):
     """Per quadrotor i and axis j, with (noise, walk) = draws[row]: first (if walk_first)
     bias += sigma_walk walk, then rate = Omega_ij + bias + sigma noise, Omega read from the truth
@@ -38,7 +39,7 @@ def gyro_reading(truth, omega_idx, bias, draws, row, sigma, sigma_walk, walk_fir
             rate[i, j] = truth[omega_idx[i, j]] + bias[i, j] + sigma * draws[row, 0, i, j]
 
 
-@njit(cache=True)
+@jit
 def accel_reading(truth, vel_idx, rot_idx, v_prev, period, g, bias, draws, row, sigma, sigma_walk, walk_first,
                   force):
     """Per body b and axis j, with (noise, walk) = draws[row]: first (if walk_first)
