@@ -37,13 +37,20 @@ import numpy as np
 from sandbox.core.jit import jit
 from sandbox.control.linalg import mat_t_vec, mat_vec, matvec_flat
 from sandbox.control.qp import solve_qp
+from sandbox.control.slots import Slots
 from sandbox.core.conventions import hat
 
 POLYGON_SIDES = 8  # m: the cone's inner polygon; 8 sides keep >= 92 % of the cone's width
 REGULARISATION = 1e-3  # eps, relative to the wrench weights (dimensionless; module docstring)
 # ---- scalar parameters of the bounded allocation, bounds[...]
-(BOUNDED, T_MIN, T_MAX_Z, CONE_SLOPE, MOMENT_WEIGHT, VERTICAL_WEIGHT) = range(6)
-N_BOUNDS = 6
+_params = Slots()
+BOUNDED = _params.next()  # 1: allocation.bounded
+T_MIN = _params.next()  # N, t_min on each mu_z
+T_MAX_Z = _params.next()  # N, t_max_z on each mu_z (inf: none)
+CONE_SLOPE = _params.next()  # tan(theta) cos(pi / m), the m-gon's slope
+MOMENT_WEIGHT = _params.next()  # 1 / r^2, the moments' weight in W
+VERTICAL_WEIGHT = _params.next()  # w_z, the vertical force's weight in W
+N_BOUNDS = _params.count
 
 
 def allocation_matrix(rho: np.ndarray) -> np.ndarray:

@@ -33,14 +33,35 @@ import numpy as np
 
 from sandbox.core.jit import jit
 from sandbox.control.linalg import cross, mat_t_mat, mat_t_vec, mat_vec, vee_antisym
+from sandbox.control.slots import Slots
 
 # ---- scalar parameters of the attitude level, ap[...]
-(YAW_COS, YAW_SIN, LAW_TILT, SATURATE_VECTOR, SATURATE_ON, RATE_FF, DT_ATT, BRAKE_FRACTION,
- MAX_AXIS_RATE) = range(9)
-N_ATTITUDE_PARAMS = 9
-# ---- per-quadrotor columns of the quadrotor parameter table quad[i, ...]
-(J_X, J_Y, J_Z, KR_X, KR_Y, KR_Z, KOM_X, KOM_Y, KOM_Z, F_MIN, F_MAX, M_MAX_X, M_MAX_Y, M_MAX_Z, MASS, ML) = range(16)
-N_QUAD_PARAMS = 16
+_params = Slots()
+YAW_COS = _params.next()  # b1d = (cos yaw, sin yaw, 0), the desired heading
+YAW_SIN = _params.next()
+LAW_TILT = _params.next()  # 1: tilt_prioritized; 0: lee
+SATURATE_VECTOR = _params.next()  # 1: roll-pitch moment scaled as one vector; 0: per axis
+SATURATE_ON = _params.next()  # 1: the command is saturated into the actuator's limits
+RATE_FF = _params.next()  # 1: Omega_c from the first difference of R_c
+DT_ATT = _params.next()  # s, the control step
+BRAKE_FRACTION = _params.next()  # the square-root shaping's share of the actuator (0 = off)
+MAX_AXIS_RATE = _params.next()  # rad/s, how fast the commanded thrust axis may turn (0 = off)
+N_ATTITUDE_PARAMS = _params.count
+# ---- per-quadrotor columns of the quadrotor parameter table quad[i, ...]; x, y, z consecutive
+_columns = Slots()
+J_X = _columns.take(3)  # kg m^2, the diagonal inertia
+J_Y, J_Z = J_X + 1, J_X + 2
+KR_X = _columns.take(3)  # kR, the attitude gains per body axis
+KR_Y, KR_Z = KR_X + 1, KR_X + 2
+KOM_X = _columns.take(3)  # kOmega, the rate gains per body axis
+KOM_Y, KOM_Z = KOM_X + 1, KOM_X + 2
+F_MIN = _columns.next()  # N, the thrust range the controller plans for
+F_MAX = _columns.next()
+M_MAX_X = _columns.take(3)  # N m, the moment limits per body axis
+M_MAX_Y, M_MAX_Z = M_MAX_X + 1, M_MAX_X + 2
+MASS = _columns.next()  # kg, m_i
+ML = _columns.next()  # kg m, m_i l_i
+N_QUAD_PARAMS = _columns.count
 
 
 @jit

@@ -36,10 +36,18 @@ import numpy as np
 
 from sandbox.core.jit import jit
 from sandbox.control.linalg import cross
+from sandbox.control.slots import Slots
 
 # ---- scalar parameters of the cable level, cp[...]
-(KQ, KW, MAX_CORRECTION, G_CABLE, MAX_DIRECTION_RATE, OMEGA_FF, DT_CABLE) = range(7)
-N_CABLE_PARAMS = 7
+_params = Slots()
+KQ = _params.next()  # kq, the direction gain
+KW = _params.next()  # kw, the angular-velocity gain
+MAX_CORRECTION = _params.next()  # rad/s^2, the bound on |c_i| (0 = off)
+G_CABLE = _params.next()  # g, in a_i (Eq. 2)
+MAX_DIRECTION_RATE = _params.next()  # rad/s, how fast q_id may turn (0 = off)
+OMEGA_FF = _params.next()  # 1: omega_id from the last step's turn of q_id; 0: omega_id = 0
+DT_CABLE = _params.next()  # s, the control step
+N_CABLE_PARAMS = _params.count
 
 
 @jit

@@ -28,25 +28,80 @@ import numpy as np
 from sandbox.core.jit import jit
 from sandbox.control.linalg import cross, mat_t_mat, mat_t_vec, mat_vec, vee_antisym
 from sandbox.control.rbf import hidden_layer, network_output
+from sandbox.control.slots import Slots
 
 # ---- scalar parameters p[...]
-(KR0, KOMEGA0, M_REF, G, H_X0, H_R0, H_XI, ETA_J, S_M, S_J, M_MAX, M_MIN, SIGMA_M, SIGMA_J,
- ADAPT_ON, NETS_X_ON, NETS_R_ON, INTEGRAL_ON, HARD_BOUND, GYROSCOPIC, DEAD_ZONE_ON, SHARED_MASS,
- FREEZE_SATURATED, GATE_ON, GATE_TENSION, GATE_HOLD, HEDGE_ON, GATE_HOLDS_OUTPUT) = range(28)
-N_SCALARS = 28
+_scalars = Slots()
+KR0 = _scalars.next()  # kR0, attitude gain of Eq. 8
+KOMEGA0 = _scalars.next()  # kOmega0, rate gain of Eq. 8
+M_REF = _scalars.next()  # m0', the reference payload mass
+G = _scalars.next()  # g, the controller model's gravity
+H_X0 = _scalars.next()  # h_x0, rate of Delta_bar_x0 (Eq. 15)
+H_R0 = _scalars.next()  # h_R0, rate of Delta_bar_R0 (Eq. 15)
+H_XI = _scalars.next()  # h_xi, rate of Delta_bar_xi (Eq. 16)
+ETA_J = _scalars.next()  # eta_J, inverse rate of the inertia estimate (Eq. 10)
+S_M = _scalars.next()  # s_m, decay scale of Eq. 9's third branch
+S_J = _scalars.next()  # s_J, decay scale of Eq. 10's third branch
+M_MAX = _scalars.next()  # the mass estimate's maximum (Eq. 9) and hard bound
+M_MIN = _scalars.next()  # the mass estimate's hard lower bound
+SIGMA_M = _scalars.next()  # sigma-modification leakage of the mass estimate
+SIGMA_J = _scalars.next()  # sigma-modification leakage of the inertia estimate
+ADAPT_ON = _scalars.next()  # 1: the estimate laws Eqs. 9-10 run
+NETS_X_ON = _scalars.next()  # 1: the translational networks (Eqs. 6, 11) run
+NETS_R_ON = _scalars.next()  # 1: the rotational networks (Eqs. 6, 12) run
+INTEGRAL_ON = _scalars.next()  # 1: the integral compensations Eqs. 15-16 run
+HARD_BOUND = _scalars.next()  # 1: the estimates are clipped to [minimum, maximum]
+GYROSCOPIC = _scalars.next()  # 1: Omega0 x J0 Omega0 is added to U_R (Lee 2018)
+DEAD_ZONE_ON = _scalars.next()  # 1: the laws stop inside the dead zone (outside_dead_zone)
+SHARED_MASS = _scalars.next()  # 1: one mass estimate, the vertical law's, for all three axes
+FREEZE_SATURATED = _scalars.next()  # 1: the laws stop after a step whose lower levels hit a limit
+GATE_ON = _scalars.next()  # 1: the gate may stop the laws (gate_closed)
+GATE_TENSION = _scalars.next()  # N: a cable pulling less than this opens the gate
+GATE_HOLD = _scalars.next()  # control steps the gate stays closed after the model fails
+HEDGE_ON = _scalars.next()  # 1: the laws learn from the hedged errors (hedged_errors)
+GATE_HOLDS_OUTPUT = _scalars.next()  # 1: while gated, the networks keep their last output
+N_SCALARS = _scalars.count
 # ---- per-axis parameters p3[row, j]
-(KP, KD, J_REF, PB_E, PB_V, GAMMA_X, GAMMA_R, SIGMA_X, SIGMA_R, J_MAX, J_MIN, ETA_M, P11, DZ_X, DZ_R) = range(15)
-N_VECTORS = 15
+_vectors = Slots()
+KP = _vectors.next()  # kp, position gain of Eq. 7
+KD = _vectors.next()  # kd, velocity gain of Eq. 7
+J_REF = _vectors.next()  # J0', the reference payload inertia (diagonal)
+PB_E = _vectors.next()  # P_j[0, 1]: E_xj^T P_j B = PB_E e + PB_V e_dot, with B = (0, 1)^T
+PB_V = _vectors.next()  # P_j[1, 1]
+GAMMA_X = _vectors.next()  # gamma_xj, rate of the translational weights (Eq. 11)
+GAMMA_R = _vectors.next()  # gamma_Rj, rate of the rotational weights (Eq. 12)
+SIGMA_X = _vectors.next()  # leakage of the translational weights
+SIGMA_R = _vectors.next()  # leakage of the rotational weights
+J_MAX = _vectors.next()  # the inertia estimate's maximum (Eq. 10) and hard bound
+J_MIN = _vectors.next()  # the inertia estimate's hard lower bound
+ETA_M = _vectors.next()  # eta_m, inverse rate of the mass estimate (Eq. 9)
+P11 = _vectors.next()  # P_j[0, 0], for the dead zone's Lyapunov level
+DZ_X = _vectors.next()  # the translational dead zone's level of E_xj^T P_j E_xj
+DZ_R = _vectors.next()  # the rotational dead zone's level of kR0 e_R^2 + e_Omega^2
+N_VECTORS = _vectors.count
 # ---- per-axis memory mem3[row, j]
-(M_BAR, J_BAR, DELTA_X0, DELTA_R0, PHI_X, PHI_R, LOWER_SATURATED, GATE, HEDGE_X, HEDGE_V, HEDGE_R, HEDGE_W,
- DEFICIT_F, DEFICIT_M) = range(14)
-N_MEMORY = 14
-# LOWER_SATURATED[0]: 1 when the last step's allocation or attitude level hit a limit.
-# GATE: [hold steps left, 1 when this step's laws were gated, 1 when the last step's allocation
-# bounds were active]. HEDGE_*: the hedge's error states (position, velocity, attitude, rate), the
-# part of the tracking error that the undelivered wrench explains. DEFICIT_F (world, N) and
-# DEFICIT_M (payload body, N m): the last step's commanded wrench minus the allocated one.
-(GATE_LEFT, GATE_GATED, GATE_BOUND) = range(3)
+_memory = Slots()
+M_BAR = _memory.next()  # m0_bar, the mass estimate (Eq. 9)
+J_BAR = _memory.next()  # J0_bar, the inertia estimate (Eq. 10)
+DELTA_X0 = _memory.next()  # Delta_bar_x0 (Eq. 15)
+DELTA_R0 = _memory.next()  # Delta_bar_R0 (Eq. 15)
+PHI_X = _memory.next()  # phi_bar_x, the translational networks' output (Eq. 6)
+PHI_R = _memory.next()  # phi_bar_R, the rotational networks' output (Eq. 6)
+LOWER_SATURATED = _memory.next()  # [0]: 1 when the last step's allocation or attitude level hit a limit
+GATE = _memory.next()  # the gate's state, entries below
+HEDGE_X = _memory.next()  # the hedge's error states (hedged_errors): position,
+HEDGE_V = _memory.next()  # velocity,
+HEDGE_R = _memory.next()  # attitude,
+HEDGE_W = _memory.next()  # and rate: the part of the tracking error the undelivered wrench explains
+DEFICIT_F = _memory.next()  # the last step's commanded force less the allocated one (world, N)
+DEFICIT_M = _memory.next()  # the last step's commanded moment less the allocated one (payload body, N m)
+N_MEMORY = _memory.count
+# ---- entries of the gate's row mem3[GATE, ...]
+_gate = Slots()
+GATE_LEFT = _gate.next()  # hold steps left
+GATE_GATED = _gate.next()  # 1 when this step's laws were gated
+GATE_BOUND = _gate.next()  # 1 when the last step's allocation bounds were active
+assert _gate.count <= 3, "the gate's entries share one 3-vector row of mem3"
 # ---- network index in the weight array W[net, j, k] and in the centre/width arrays
 NET_X, NET_R = 0, 1
 
