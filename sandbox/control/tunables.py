@@ -47,6 +47,28 @@ class Tunable:
         return v
 
 
+def slot_getter(array, index) -> Callable[[], float]:
+    """A getter that reads array[index] (index: an int, or a tuple for a row's entry)."""
+    def get() -> float:
+        return array[index]
+
+    return get
+
+
+def slot_setter(array, index, scale=None) -> Callable[[float], None]:
+    """A setter that writes the value into array[index], or value * scale when a scale is given (a
+    gain scale times the scenario's vector). `array` must be the very array the kernel reads (or a
+    view of it), never a copy."""
+    if scale is None:
+        def set_slot(value: float) -> None:
+            array[index] = value
+    else:
+        def set_slot(value: float) -> None:
+            array[index] = value * scale
+
+    return set_slot
+
+
 class TunableSet:
     def __init__(self, items: list[Tunable]):
         self._items = {t.name: t for t in items}
