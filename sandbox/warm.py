@@ -21,17 +21,17 @@ REALISTIC = {"actuation.model": "rotors", "sensing.model": "mocap_gyro"}
 
 
 def _solve_one_bounded_allocation() -> None:
-    from sandbox.control import allocation as al
+    from sandbox.control import allocation
 
     angles = 2 * np.pi * np.arange(3) / 3
     rho = np.column_stack([0.5 * np.cos(angles), 0.5 * np.sin(angles), np.full(3, 0.1)])
-    p_pinv, internal = al.nominal_matrices(rho, np.deg2rad(30.0))
-    bounds = np.zeros(al.N_BOUNDS)
-    bounds[al.BOUNDED], bounds[al.T_MIN], bounds[al.T_MAX_Z] = 1.0, 0.3, np.inf
-    bounds[al.CONE_SLOPE], bounds[al.MOMENT_WEIGHT], bounds[al.VERTICAL_WEIGHT] = 1.0, 4.0, 1.0
+    p_pinv, internal = allocation.nominal_matrices(rho, np.deg2rad(30.0))
+    bounds = np.zeros(allocation.N_BOUNDS)
+    bounds[allocation.BOUNDED], bounds[allocation.T_MIN], bounds[allocation.T_MAX_Z] = 1.0, 0.3, np.inf
+    bounds[allocation.CONE_SLOPE], bounds[allocation.MOMENT_WEIGHT], bounds[allocation.VERTICAL_WEIGHT] = 1.0, 4.0, 1.0
     # a downward force: no cable can push, so a bound is active and the QP runs
-    al.allocate(np.eye(3), np.array([0.0, 0.0, -10.0]), np.zeros(3), rho, p_pinv, internal, bounds,
-                al.polygon_normals())
+    allocation.allocate(np.eye(3), np.array([0.0, 0.0, -10.0]), np.zeros(3), rho, p_pinv, internal, bounds,
+                allocation.polygon_normals())
 
 
 def warm() -> float:

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from sandbox.config.controller import ControllerConfig
-from sandbox.control import first_level as fl
+from sandbox.control import first_level
 from tests.test_adaptive_parts import TAUT, first_level_step, make
 
 ERROR = dict(e_x=(0.3, -0.2, 0.05), e_v=(0.1, 0.2, -0.1), Omega0=(0.4, -0.3, 0.2))  # every law has a drive
@@ -20,7 +20,7 @@ def adaptive(**adaptation):
 
 
 def memory(c):
-    return c.mem3[[fl.M_BAR, fl.J_BAR]].copy(), c.W.copy()
+    return c.mem3[[first_level.M_BAR, first_level.J_BAR]].copy(), c.W.copy()
 
 
 def moved(c, before):
@@ -31,35 +31,35 @@ def moved(c, before):
 def test_the_threshold_is_the_fraction_of_the_static_share():
     c = adaptive(gate_tension_fraction=0.3, gate_hold_s=0.5)
     p = c.params
-    assert p[fl.GATE_TENSION] == pytest.approx(0.3 * 1.0 * 9.81 / 3, rel=1e-15)  # m0' = 1 kg, n = 3
-    assert p[fl.GATE_HOLD] == 250  # 0.5 s at 500 Hz
+    assert p[first_level.GATE_TENSION] == pytest.approx(0.3 * 1.0 * 9.81 / 3, rel=1e-15)  # m0' = 1 kg, n = 3
+    assert p[first_level.GATE_HOLD] == 250  # 0.5 s at 500 Hz
 
 
 @pytest.mark.parametrize("cause", ["slack", "bound"])
 def test_no_law_moves_while_violated_and_for_the_hold_after(cause):
     c = adaptive(gate_hold_s=0.1)  # 50 control steps
-    threshold = c.params[fl.GATE_TENSION]
+    threshold = c.params[first_level.GATE_TENSION]
     low = np.array([10.0, 0.99 * threshold, 10.0])
     for _ in range(3):  # a violation lasting three steps
         if cause == "bound":
-            c.mem3[fl.GATE, fl.GATE_BOUND] = 1.0
+            c.mem3[first_level.GATE, first_level.GATE_BOUND] = 1.0
         before = memory(c)
         first_level_step(c, **ERROR, tension=low if cause == "slack" else TAUT)
-        assert not moved(c, before) and c.mem3[fl.GATE, fl.GATE_GATED] == 1.0
-    c.mem3[fl.GATE, fl.GATE_BOUND] = 0.0
+        assert not moved(c, before) and c.mem3[first_level.GATE, first_level.GATE_GATED] == 1.0
+    c.mem3[first_level.GATE, first_level.GATE_BOUND] = 0.0
     for k in range(50):  # the model holds again: still gated for the 50 steps of the hold
         before = memory(c)
         first_level_step(c, **ERROR)
         assert not moved(c, before), k
     before = memory(c)
     first_level_step(c, **ERROR)  # the first step after the hold learns
-    assert moved(c, before) and c.mem3[fl.GATE, fl.GATE_GATED] == 0.0
+    assert moved(c, before) and c.mem3[first_level.GATE, first_level.GATE_GATED] == 0.0
 
 
 def test_a_tension_just_above_the_threshold_does_not_gate():
     c = adaptive()
     before = memory(c)
-    first_level_step(c, **ERROR, tension=np.full(3, 1.01 * c.params[fl.GATE_TENSION]))
+    first_level_step(c, **ERROR, tension=np.full(3, 1.01 * c.params[first_level.GATE_TENSION]))
     assert moved(c, before)
 
 
@@ -78,21 +78,21 @@ def test_the_networks_learn_only_the_achievable_part_of_an_error():
     on, off = adaptive(hedging=True), adaptive(hedging=False)
     e_R, e_Om = np.array([0.05, -0.04, 0.02]), np.array([0.3, -0.2, 0.1])
     for c in (on, off):  # both have seen the same shortfall; only `on` keeps it as hedge states
-        c.mem3[fl.HEDGE_R] = e_R if c is on else 0.0
-        c.mem3[fl.HEDGE_W] = e_Om if c is on else 0.0
-        c.mem3[fl.HEDGE_X] = 0.0
-        c.mem3[fl.HEDGE_V] = 0.0
+        c.mem3[first_level.HEDGE_R] = e_R if c is on else 0.0
+        c.mem3[first_level.HEDGE_W] = e_Om if c is on else 0.0
+        c.mem3[first_level.HEDGE_X] = 0.0
+        c.mem3[first_level.HEDGE_V] = 0.0
     # the payload's rotation error equals the hedge states; its translation error is zero
     R0 = _rotation_with_error(e_R)
     results = {}
     for name, c in (("on", on), ("off", off)):
         W0 = c.W.copy()
-        J0 = c.mem3[fl.J_BAR].copy()
-        F_d, M_d, *_ = fl.first_level(np.zeros(3), np.zeros(3), R0, e_Om, np.array([(0.0, 0.0, -1.0)] * 3), TAUT,
+        J0 = c.mem3[first_level.J_BAR].copy()
+        F_d, M_d, *_ = first_level.first_level(np.zeros(3), np.zeros(3), R0, e_Om, np.array([(0.0, 0.0, -1.0)] * 3), TAUT,
                                       np.zeros(3), np.zeros(3), np.zeros(3), np.eye(3), np.zeros(3), np.zeros(3),
-                                      c.params[:fl.N_SCALARS], c.p3, c.centers, c.inv_two_b2, c.rho, c.mem3, c.W,
+                                      c.params[:first_level.N_SCALARS], c.p3, c.centers, c.inv_two_b2, c.rho, c.mem3, c.W,
                                       c.delta_xi, 1e-9)  # dt ~ 0: the hedge states stay where they were set
-        results[name] = (np.abs(c.W[fl.NET_R] - W0[fl.NET_R]).max(), np.abs(c.mem3[fl.J_BAR] - J0).max(), M_d)
+        results[name] = (np.abs(c.W[first_level.NET_R] - W0[first_level.NET_R]).max(), np.abs(c.mem3[first_level.J_BAR] - J0).max(), M_d)
     assert results["on"][0] < 1e-6 * results["off"][0]  # weights: nothing to learn once hedged
     assert results["off"][1] > 0.0 and results["on"][1] < 1e-6 * results["off"][1]  # the inertia law too
     np.testing.assert_allclose(results["on"][2], results["off"][2], rtol=0, atol=1e-6)  # same PD moment
@@ -113,16 +113,16 @@ def test_the_hedge_follows_a_shortfall_and_decays_when_it_ends():
     at -nu / kR0; once the wrench is delivered it decays to zero. (The estimate laws are off, so
     J_bar, which scales nu, stays put.)"""
     c = adaptive(enabled=False, hedging=True)
-    kR, J = c.params[fl.KR0], c.mem3[fl.J_BAR, 0]
-    c.mem3[fl.DEFICIT_M] = [2.0, 0.0, 0.0]  # N m short on the payload's x axis, every step
+    kR, J = c.params[first_level.KR0], c.mem3[first_level.J_BAR, 0]
+    c.mem3[first_level.DEFICIT_M] = [2.0, 0.0, 0.0]  # N m short on the payload's x axis, every step
     for _ in range(5000):  # 10 s: many time constants of the PD's error dynamics
         first_level_step(c)
-        c.mem3[fl.DEFICIT_M] = [2.0, 0.0, 0.0]
-    assert c.mem3[fl.HEDGE_R, 0] == pytest.approx(-2.0 / J / kR, rel=1e-3)
-    c.mem3[fl.DEFICIT_M] = 0.0
+        c.mem3[first_level.DEFICIT_M] = [2.0, 0.0, 0.0]
+    assert c.mem3[first_level.HEDGE_R, 0] == pytest.approx(-2.0 / J / kR, rel=1e-3)
+    c.mem3[first_level.DEFICIT_M] = 0.0
     for _ in range(5000):
         first_level_step(c)
-    assert abs(c.mem3[fl.HEDGE_R, 0]) < 1e-3 * 2.0 / J / kR
+    assert abs(c.mem3[first_level.HEDGE_R, 0]) < 1e-3 * 2.0 / J / kR
 
 
 def test_a_wrench_outside_the_feasible_set_leaves_its_shortfall_to_the_hedge():
@@ -145,11 +145,11 @@ def test_a_wrench_outside_the_feasible_set_leaves_its_shortfall_to_the_hedge():
         tel = {name: layout.view(c.telemetry, name) for name in ("F_d", "mu_d", "allocation_bounded")}
         assert tel["allocation_bounded"] == 1.0 and tel["F_d"][2] < 0.0
         shortfall = tel["F_d"] - tel["mu_d"].sum(axis=0)
-        np.testing.assert_allclose(c.mem3[fl.DEFICIT_F], shortfall, rtol=0, atol=1e-9 * abs(tel["F_d"][2]))
+        np.testing.assert_allclose(c.mem3[first_level.DEFICIT_F], shortfall, rtol=0, atol=1e-9 * abs(tel["F_d"][2]))
         assert shortfall[2] < -1.0  # the push the cables cannot give
-        v_before = c.mem3[fl.HEDGE_V, 2]
+        v_before = c.mem3[first_level.HEDGE_V, 2]
         c.update(c.dt, state, ref)
-        nu = shortfall[2] / c.mem3[fl.M_BAR, 2]
-        assert c.mem3[fl.HEDGE_V, 2] - v_before == pytest.approx(-c.dt * nu, rel=1e-9)
+        nu = shortfall[2] / c.mem3[first_level.M_BAR, 2]
+        assert c.mem3[first_level.HEDGE_V, 2] - v_before == pytest.approx(-c.dt * nu, rel=1e-9)
     finally:
         runner.a.plant.close()

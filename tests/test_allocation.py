@@ -64,32 +64,32 @@ def test_minimum_norm_without_internal_force_is_vertical_at_hover():
 
 
 # ----------------------------------------------------------------------------- bounded allocation
-from sandbox.control import allocation as al  # noqa: E402
+from sandbox.control import allocation  # noqa: E402
 
 
 def bounded_setup(n, rng, angle_deg=30.0, t_min=1.0, t_max=25.0, cone_deg=60.0):
     angles = 2 * np.pi * np.arange(n) / n + rng.uniform(-0.3, 0.3, n)
     rho = np.column_stack([0.5 * np.cos(angles), 0.5 * np.sin(angles), np.full(n, 0.1)])
     p_pinv, internal = nominal_matrices(rho, np.deg2rad(angle_deg))
-    bounds = np.zeros(al.N_BOUNDS)
+    bounds = np.zeros(allocation.N_BOUNDS)
     theta = np.deg2rad(cone_deg)
-    bounds[al.BOUNDED], bounds[al.T_MIN], bounds[al.T_MAX_Z] = 1.0, t_min, t_max * np.cos(theta)
-    bounds[al.CONE_SLOPE] = np.tan(theta) * np.cos(np.pi / al.POLYGON_SIDES)
-    bounds[al.MOMENT_WEIGHT] = 1.0 / 0.5**2
-    bounds[al.VERTICAL_WEIGHT] = 1.0
-    return rho, p_pinv, internal, bounds, al.polygon_normals()
+    bounds[allocation.BOUNDED], bounds[allocation.T_MIN], bounds[allocation.T_MAX_Z] = 1.0, t_min, t_max * np.cos(theta)
+    bounds[allocation.CONE_SLOPE] = np.tan(theta) * np.cos(np.pi / allocation.POLYGON_SIDES)
+    bounds[allocation.MOMENT_WEIGHT] = 1.0 / 0.5**2
+    bounds[allocation.VERTICAL_WEIGHT] = 1.0
+    return rho, p_pinv, internal, bounds, allocation.polygon_normals()
 
 
 def objective(mu, R0, F, M, rho, bounds):
     """The QP's wrench error |W^1/2 (A mu - w)|^2 (allocation.py docstring), without the tiny eps term."""
     F_out, M_out = wrench_of(mu, rho, R0)
-    return float(np.sum((F_out - F) ** 2) + bounds[al.MOMENT_WEIGHT] * np.sum((M_out - M) ** 2))
+    return float(np.sum((F_out - F) ** 2) + bounds[allocation.MOMENT_WEIGHT] * np.sum((M_out - M) ** 2))
 
 
 def constraint_rows(mu, bounds, normals):
     """G mu - h for every bound row (<= 0 when feasible), in bound_constraints' order."""
     n = mu.shape[0]
-    G, h = al.bound_constraints(n, bounds, normals)
+    G, h = allocation.bound_constraints(n, bounds, normals)
     return G @ mu.reshape(-1) - h
 
 
@@ -107,7 +107,7 @@ def test_bounded_allocation_is_eq_3_inside_the_bounds(n):
         nominal = allocate_nominal(R0, F, M, p_pinv, internal)
         if not np.all(constraint_rows(nominal, bounds, normals) <= 0.0):
             continue
-        mu, active = al.allocate(R0, F, M, rho, p_pinv, internal, bounds, normals)
+        mu, active = allocation.allocate(R0, F, M, rho, p_pinv, internal, bounds, normals)
         assert active == 0.0
         np.testing.assert_allclose(mu, nominal, atol=1e-9)
         checked += 1
@@ -126,20 +126,20 @@ def test_bounded_allocation_respects_the_bounds_and_is_a_kkt_point(n):
         R0 = expm_so3(rng.normal(scale=0.3, size=3))
         F = rng.normal(scale=40.0, size=3) + np.array([0.0, 0.0, 20.0])
         M = rng.normal(scale=15.0, size=3)
-        mu, active = al.allocate(R0, F, M, rho, p_pinv, internal, bounds, normals)
+        mu, active = allocation.allocate(R0, F, M, rho, p_pinv, internal, bounds, normals)
         rows = constraint_rows(mu, bounds, normals)
         assert np.all(rows <= 1e-9)
         if not active:
             continue
         active_cases += 1
         # stationarity with non-negative multipliers on the rows active at the answer
-        A = al.world_allocation_matrix(R0, rho)
-        w = np.diag([1, 1, 1] + [bounds[al.MOMENT_WEIGHT]] * 3)
+        A = allocation.world_allocation_matrix(R0, rho)
+        w = np.diag([1, 1, 1] + [bounds[allocation.MOMENT_WEIGHT]] * 3)
         x = mu.reshape(-1)
         nominal = allocate_nominal(R0, F, M, p_pinv, internal).reshape(-1)
-        H = A.T @ w @ A + al.REGULARISATION * np.eye(3 * n)
-        g = H @ x - (A.T @ w @ np.concatenate([F, M]) + al.REGULARISATION * nominal)
-        G, h = al.bound_constraints(n, bounds, normals)
+        H = A.T @ w @ A + allocation.REGULARISATION * np.eye(3 * n)
+        g = H @ x - (A.T @ w @ np.concatenate([F, M]) + allocation.REGULARISATION * nominal)
+        G, h = allocation.bound_constraints(n, bounds, normals)
         on = np.flatnonzero(rows > -1e-7)
         # Non-negative multipliers that make the gradient vanish exist (non-negative least squares;
         # active rows may be dependent, so the multipliers need not be unique). They are in newtons
@@ -155,12 +155,12 @@ def brute_force(R0, F, M, rho, p_pinv, internal, bounds, normals, max_active=4):
     from itertools import combinations
 
     n = rho.shape[0]
-    A = al.world_allocation_matrix(R0, rho)
-    w = np.diag([1, 1, 1] + [bounds[al.MOMENT_WEIGHT]] * 3)
+    A = allocation.world_allocation_matrix(R0, rho)
+    w = np.diag([1, 1, 1] + [bounds[allocation.MOMENT_WEIGHT]] * 3)
     nominal = allocate_nominal(R0, F, M, p_pinv, internal).reshape(-1)
-    H = A.T @ w @ A + al.REGULARISATION * np.eye(3 * n)
-    c = -(A.T @ w @ np.concatenate([F, M]) + al.REGULARISATION * nominal)
-    G, h = al.bound_constraints(n, bounds, normals)
+    H = A.T @ w @ A + allocation.REGULARISATION * np.eye(3 * n)
+    c = -(A.T @ w @ np.concatenate([F, M]) + allocation.REGULARISATION * nominal)
+    G, h = allocation.bound_constraints(n, bounds, normals)
     best, best_value = None, np.inf
     for k in range(max_active + 1):
         for rows in combinations(range(G.shape[0]), k):
@@ -189,7 +189,7 @@ def test_bounded_allocation_matches_brute_force_on_small_cases():
             R0 = expm_so3(rng.normal(scale=0.2, size=3))
             F = np.array([0.0, 0.0, rng.uniform(5.0, 50.0)]) + rng.normal(scale=6.0, size=3)
             M = rng.normal(scale=2.0, size=3)
-            mu, active = al.allocate(R0, F, M, rho, p_pinv, internal, bounds, normals)
+            mu, active = allocation.allocate(R0, F, M, rho, p_pinv, internal, bounds, normals)
             active_rows = int(np.sum(constraint_rows(mu, bounds, normals) > -1e-9))
             if not active or active_rows > 3:
                 continue
@@ -205,16 +205,16 @@ def test_an_infinite_upper_bound_leaves_the_other_bounds_in_force():
     nominal answer is still returned inside them."""
     rng = np.random.default_rng(5)
     rho, p_pinv, internal, bounds, normals = bounded_setup(3, rng)
-    bounds[al.T_MAX_Z] = np.inf
-    mu, active = al.allocate(np.eye(3), np.array([0.0, 0.0, -30.0]), np.zeros(3), rho, p_pinv, internal, bounds,
+    bounds[allocation.T_MAX_Z] = np.inf
+    mu, active = allocation.allocate(np.eye(3), np.array([0.0, 0.0, -30.0]), np.zeros(3), rho, p_pinv, internal, bounds,
                              normals)
-    assert active == 1.0 and np.all(mu[:, 2] >= bounds[al.T_MIN] - 1e-9)
+    assert active == 1.0 and np.all(mu[:, 2] >= bounds[allocation.T_MIN] - 1e-9)
     F = np.array([0.0, 0.0, 30.0])
-    mu, active = al.allocate(np.eye(3), F, np.zeros(3), rho, p_pinv, internal, bounds, normals)
+    mu, active = allocation.allocate(np.eye(3), F, np.zeros(3), rho, p_pinv, internal, bounds, normals)
     assert active == 0.0
     np.testing.assert_allclose(mu, allocate_nominal(np.eye(3), F, np.zeros(3), p_pinv, internal), atol=1e-12)
     wide = np.array([60.0, 0.0, 5.0])  # 85 deg from the vertical: beyond the 60 deg cone
-    mu, active = al.allocate(np.eye(3), wide, np.zeros(3), rho, p_pinv, internal, bounds, normals)
+    mu, active = allocation.allocate(np.eye(3), wide, np.zeros(3), rho, p_pinv, internal, bounds, normals)
     assert active == 1.0 and np.all(constraint_rows(mu, bounds, normals) <= 1e-9)
 
 
@@ -223,10 +223,10 @@ def test_bounded_allocation_never_commands_a_push():
     commanded vertical pull stays at t_min, and q_d stays in its cone (no flip)."""
     rng = np.random.default_rng(11)
     rho, p_pinv, internal, bounds, normals = bounded_setup(3, rng)
-    mu, active = al.allocate(np.eye(3), np.array([0.0, 0.0, -30.0]), np.zeros(3), rho, p_pinv, internal, bounds,
+    mu, active = allocation.allocate(np.eye(3), np.array([0.0, 0.0, -30.0]), np.zeros(3), rho, p_pinv, internal, bounds,
                              normals)
     assert active == 1.0
-    np.testing.assert_allclose(mu[:, 2], bounds[al.T_MIN], atol=1e-9)
+    np.testing.assert_allclose(mu[:, 2], bounds[allocation.T_MIN], atol=1e-9)
     q_d = -mu / np.linalg.norm(mu, axis=1, keepdims=True)
     assert np.all(np.rad2deg(np.arccos(-q_d[:, 2])) <= 60.0 + 1e-6)
 
@@ -241,15 +241,15 @@ def test_pulls_at_their_floor_leave_the_free_horizontal_forces_near_the_nominal(
     angles = 2 * np.pi * np.arange(3) / 3
     rho = np.column_stack([0.5 * np.cos(angles), 0.5 * np.sin(angles), np.full(3, 0.1)])
     p_pinv, internal = nominal_matrices(rho, np.deg2rad(30.0))
-    bounds = np.zeros(al.N_BOUNDS)
-    bounds[al.BOUNDED], bounds[al.T_MIN], bounds[al.T_MAX_Z] = 1.0, 0.1 * 9.81 / 3, np.inf
-    bounds[al.CONE_SLOPE] = np.tan(np.deg2rad(75.0)) * np.cos(np.pi / al.POLYGON_SIDES)
-    bounds[al.MOMENT_WEIGHT] = 1.0 / np.sum(rho[0] ** 2)
-    bounds[al.VERTICAL_WEIGHT] = 1.0
+    bounds = np.zeros(allocation.N_BOUNDS)
+    bounds[allocation.BOUNDED], bounds[allocation.T_MIN], bounds[allocation.T_MAX_Z] = 1.0, 0.1 * 9.81 / 3, np.inf
+    bounds[allocation.CONE_SLOPE] = np.tan(np.deg2rad(75.0)) * np.cos(np.pi / allocation.POLYGON_SIDES)
+    bounds[allocation.MOMENT_WEIGHT] = 1.0 / np.sum(rho[0] ** 2)
+    bounds[allocation.VERTICAL_WEIGHT] = 1.0
     R0 = expm_so3(np.array([-1.7982469821515744e-12, 2.3927952988455564e-05, -6.3534526942334065e-15]))
     F = np.array([2.2365896904635606e-02, 3.5100520468900364e-09, -3.6682366499477219e+01])
     M = np.array([2.656964202798478e-09, -1.690199227733378e-02, 7.049723152502823e-14])
-    mu, active = al.allocate(R0, F, M, rho, p_pinv, internal, bounds, al.polygon_normals())
+    mu, active = allocation.allocate(R0, F, M, rho, p_pinv, internal, bounds, allocation.polygon_normals())
     assert active == 1.0
     tilt_deg = np.rad2deg(np.arctan2(np.linalg.norm(mu[:, :2], axis=1), mu[:, 2]))
     assert np.all(tilt_deg <= 10.0), tilt_deg

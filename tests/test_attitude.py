@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from sandbox.control import attitude as at
+from sandbox.control import attitude
 from sandbox.core.conventions import expm_so3, rot_x, rot_z, rotation_angle
 from sandbox.plant.urdf_params import read_quadrotor, resolve_urdf
 
@@ -12,25 +12,25 @@ class AttitudeControl:
 
     def __init__(self, J, kR, kOmega, yaw_rad=0.0, rate_feedforward=False, dt=0.002, law="lee", saturation="none",
                  moment_max=(np.inf, np.inf, np.inf), brake_fraction=0.0):
-        self.quad = np.zeros((1, at.N_QUAD_PARAMS))
-        self.quad[0, at.J_X:at.J_Z + 1] = np.ravel(J)
-        self.quad[0, at.KR_X:at.KR_Z + 1] = kR
-        self.quad[0, at.KOM_X:at.KOM_Z + 1] = kOmega
-        self.quad[0, at.F_MIN], self.quad[0, at.F_MAX] = 0.0, np.inf
-        self.quad[0, at.M_MAX_X:at.M_MAX_Z + 1] = moment_max
-        self.ap = np.zeros(at.N_ATTITUDE_PARAMS)
-        self.ap[at.YAW_COS], self.ap[at.YAW_SIN] = np.cos(yaw_rad), np.sin(yaw_rad)
-        self.ap[at.RATE_FF], self.ap[at.DT_ATT] = float(rate_feedforward), dt
-        self.ap[at.LAW_TILT] = float(law == "tilt_prioritized")
-        self.ap[at.SATURATE_ON], self.ap[at.SATURATE_VECTOR] = float(saturation != "none"), float(saturation == "vector")
-        self.ap[at.BRAKE_FRACTION] = brake_fraction
+        self.quad = np.zeros((1, attitude.N_QUAD_PARAMS))
+        self.quad[0, attitude.J_X:attitude.J_Z + 1] = np.ravel(J)
+        self.quad[0, attitude.KR_X:attitude.KR_Z + 1] = kR
+        self.quad[0, attitude.KOM_X:attitude.KOM_Z + 1] = kOmega
+        self.quad[0, attitude.F_MIN], self.quad[0, attitude.F_MAX] = 0.0, np.inf
+        self.quad[0, attitude.M_MAX_X:attitude.M_MAX_Z + 1] = moment_max
+        self.ap = np.zeros(attitude.N_ATTITUDE_PARAMS)
+        self.ap[attitude.YAW_COS], self.ap[attitude.YAW_SIN] = np.cos(yaw_rad), np.sin(yaw_rad)
+        self.ap[attitude.RATE_FF], self.ap[attitude.DT_ATT] = float(rate_feedforward), dt
+        self.ap[attitude.LAW_TILT] = float(law == "tilt_prioritized")
+        self.ap[attitude.SATURATE_ON], self.ap[attitude.SATURATE_VECTOR] = float(saturation != "none"), float(saturation == "vector")
+        self.ap[attitude.BRAKE_FRACTION] = brake_fraction
         self.R_c_prev = np.zeros((1, 3, 3))
 
     def desired_rotation(self, u):
-        return at.desired_rotation(np.asarray(u, dtype=float), np.array([self.ap[at.YAW_COS], self.ap[at.YAW_SIN], 0.0]))
+        return attitude.desired_rotation(np.asarray(u, dtype=float), np.array([self.ap[attitude.YAW_COS], self.ap[attitude.YAW_SIN], 0.0]))
 
     def control(self, i, u, R, Omega):
-        f, M, e_R, _ = at.attitude_control(np.asarray(u, dtype=float)[None], np.asarray(R, dtype=float)[None],
+        f, M, e_R, _ = attitude.attitude_control(np.asarray(u, dtype=float)[None], np.asarray(R, dtype=float)[None],
                                            np.asarray(Omega, dtype=float)[None], self.quad, self.ap, self.R_c_prev)
         return f[0], M[0], e_R[0]
 
@@ -150,13 +150,13 @@ def test_tilt_prioritized_law_rights_the_thrust_axis_before_the_yaw():
 def test_vector_saturation_keeps_the_direction_of_the_tilt_moment():
     """A roll-pitch moment beyond the box is scaled as a vector (its direction kept, the larger
     component at its limit); per-axis clipping turns it. Yaw is clipped on its own."""
-    qp = np.zeros(at.N_QUAD_PARAMS)
-    qp[at.F_MIN], qp[at.F_MAX] = 0.0, 40.0
-    qp[at.M_MAX_X], qp[at.M_MAX_Y], qp[at.M_MAX_Z] = 6.0, 6.0, 1.5
+    qp = np.zeros(attitude.N_QUAD_PARAMS)
+    qp[attitude.F_MIN], qp[attitude.F_MAX] = 0.0, 40.0
+    qp[attitude.M_MAX_X], qp[attitude.M_MAX_Y], qp[attitude.M_MAX_Z] = 6.0, 6.0, 1.5
     rng = np.random.default_rng(0)
     for _ in range(2000):
         M = rng.normal(scale=20.0, size=3)
-        _, out, sat = at.saturate(10.0, M, qp, True)
+        _, out, sat = attitude.saturate(10.0, M, qp, True)
         assert np.all(np.abs(out[:2]) <= 6.0) and abs(out[2]) <= 1.5  # exactly: the actuators clip at 6.0
         if np.abs(M[:2]).max() > 6.0:
             assert sat
@@ -165,7 +165,7 @@ def test_vector_saturation_keeps_the_direction_of_the_tilt_moment():
         else:
             np.testing.assert_array_equal(out[:2], M[:2])
     M = np.array([30.0, 10.0, 0.0])
-    _, clipped, _ = at.saturate(10.0, M, qp, False)
+    _, clipped, _ = attitude.saturate(10.0, M, qp, False)
     assert np.degrees(np.arctan2(clipped[1], clipped[0])) > 40.0  # per axis: 18 deg turned into 45
-    _, scaled, _ = at.saturate(10.0, M, qp, True)
+    _, scaled, _ = attitude.saturate(10.0, M, qp, True)
     np.testing.assert_allclose(np.degrees(np.arctan2(scaled[1], scaled[0])), np.degrees(np.arctan2(10.0, 30.0)))

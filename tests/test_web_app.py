@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from sandbox.control.registry import BUILTIN
-from sandbox.control import first_level as fl
+from sandbox.control import first_level
 from sandbox.core.state import StateView
 from web.app import App
 from web.settings import DISTURBANCE_MAX, MASS_MIN_KG, SPEEDS
@@ -106,7 +106,7 @@ def test_gain_boxes_take_the_gain_itself_and_the_baselines_unused_gains_are_disa
     app.advance(1)
     controller = app.runner.a.controller
     assert controller.tunables.get("eta_m") == 0.05
-    assert controller.p3[fl.GAMMA_X] == pytest.approx([50000.0, 50000.0, 10000.0])  # the kernel's gains
+    assert controller.p3[first_level.GAMMA_X] == pytest.approx([50000.0, 50000.0, 10000.0])  # the kernel's gains
     assert controller.tunables.get("h_x0") == 0.0
     w = type_into(app, "tunable:eta_m", "20")
     assert "eta_m: 20 is out of range; allowed: [1e-05, 10]" in w.message.content
