@@ -1,5 +1,6 @@
 """The compiled views of a state row against its named layout: `state_views` and `tension_view`
-write their offsets by hand (sandbox/core/state.py), the layout derives them from the field list."""
+find their fields through field_starts (sandbox/core/state.py), the affine offsets read from the
+layout; each view must be exactly its layout field."""
 
 import numpy as np
 import pytest

@@ -34,30 +34,68 @@ def state_layout(n: int) -> Layout:
     ])
 
 
+def field_starts(layout_of) -> dict[str, tuple[int, int]]:
+    """Each field of a row layout as (a, b): in the row for n quadrotors it starts at a + b n.
+
+    A row is a fixed part and per-quadrotor parts, so its offsets are affine in n; (a, b) are read
+    from the layouts for n = 0 and n = 1 and checked for a few n beyond. This is how compiled code,
+    where n is known only at run time, finds a field from the layout instead of a hand-kept offset."""
+    zero, one = layout_of(0), layout_of(1)
+    starts = {name: (sl.start, one.slices[name][0].start - sl.start) for name, (sl, _) in zero.slices.items()}
+    for n in (2, 3, 7):
+        for name, (sl, _) in layout_of(n).slices.items():
+            a, b = starts[name]
+            assert sl.start == a + b * n, f"{name}: a row layout whose offsets are not affine in n"
+    return starts
+
+
+# Where each field of the state row starts, (a, b) for a + b n: module-level constants numba compiles in.
+_STATE_STARTS = field_starts(state_layout)
+X0_AT = _STATE_STARTS["x0"]
+V0_AT = _STATE_STARTS["v0"]
+R0_AT = _STATE_STARTS["R0"]
+OMEGA0_AT = _STATE_STARTS["Omega0"]
+X_AT = _STATE_STARTS["x"]
+V_AT = _STATE_STARTS["v"]
+R_AT = _STATE_STARTS["R"]
+OMEGA_AT = _STATE_STARTS["Omega"]
+Q_AT = _STATE_STARTS["q"]
+OMEGA_Q_AT = _STATE_STARTS["omega"]
+TENSION_AT = _STATE_STARTS["tension"]
+STRETCH_AT = _STATE_STARTS["stretch"]
+
+
 def state_size(n: int) -> int:
-    return 18 + 26 * n
+    return state_layout(n).size
+
+
+@jit
+def field_start(at, n):
+    """The index where a field at (a, b) (field_starts) starts in the row for n quadrotors."""
+    return at[0] + at[1] * n
 
 
 @jit
 def state_views(row, n):
     """(x0, v0, R0, Omega0, x, v, R, Omega, q, omega) as views of a state row, in `state_layout`
-    order (tests/test_state.py checks the offsets against the layout)."""
-    a = 18 + 3 * n
-    b = a + 3 * n
-    c = b + 9 * n
-    d = c + 3 * n
-    e = d + 3 * n
-    f = e + 3 * n
-    return (row[0:3], row[3:6], row[6:15].reshape(3, 3), row[15:18], row[18:a].reshape(n, 3),
-            row[a:b].reshape(n, 3), row[b:c].reshape(n, 3, 3), row[c:d].reshape(n, 3), row[d:e].reshape(n, 3),
-            row[e:f].reshape(n, 3))
+    order, at the layout's offsets (field_starts)."""
+    x0 = row[field_start(X0_AT, n):field_start(V0_AT, n)]
+    v0 = row[field_start(V0_AT, n):field_start(R0_AT, n)]
+    R0 = row[field_start(R0_AT, n):field_start(OMEGA0_AT, n)].reshape(3, 3)
+    Omega0 = row[field_start(OMEGA0_AT, n):field_start(X_AT, n)]
+    x = row[field_start(X_AT, n):field_start(V_AT, n)].reshape(n, 3)
+    v = row[field_start(V_AT, n):field_start(R_AT, n)].reshape(n, 3)
+    R = row[field_start(R_AT, n):field_start(OMEGA_AT, n)].reshape(n, 3, 3)
+    Omega = row[field_start(OMEGA_AT, n):field_start(Q_AT, n)].reshape(n, 3)
+    q = row[field_start(Q_AT, n):field_start(OMEGA_Q_AT, n)].reshape(n, 3)
+    omega = row[field_start(OMEGA_Q_AT, n):field_start(TENSION_AT, n)].reshape(n, 3)
+    return x0, v0, R0, Omega0, x, v, R, Omega, q, omega
 
 
 @jit
 def tension_view(row, n):
     """The cable tensions (n,) of a state row (state_layout's `tension`)."""
-    start = 18 + 24 * n
-    return row[start:start + n]
+    return row[field_start(TENSION_AT, n):field_start(STRETCH_AT, n)]
 
 
 class StateView:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 from sandbox.core.jit import jit
+from sandbox.core.state import state_views
 
 # divergence codes (Runner words the reason)
 OK, NON_FINITE, POSITION, ATTITUDE, TILT = 0, 1, 2, 3, 4
@@ -37,8 +38,9 @@ def divergence(state, ref, thrust, moment, max_position_error, min_attitude_cos,
     if cos < min_attitude_cos:
         return ATTITUDE, math.degrees(math.acos(max(-1.0, min(1.0, cos)))), -1
     n = thrust.shape[0]
+    x0, v0, R0, Omega0, x, v, R, Omega, q, omega = state_views(state, n)
     for i in range(n):
-        tilt_cos = state[18 + 6 * n + 9 * i + 8]  # R_i[2, 2] = b3 . e3
+        tilt_cos = R[i, 2, 2]  # b3 . e3
         if tilt_cos < min_tilt_cos:
             return TILT, math.degrees(math.acos(max(-1.0, min(1.0, tilt_cos)))), i
     return OK, 0.0, -1
