@@ -80,17 +80,17 @@ def core_loop(runner: Runner):
 @jit
 def compiled_step(raw, rho, length, broken, state, ref, dt, params, p3, centers, inv_two_b2, ctrl_rho, p_pinv,
                   internal_gain, normals, quad, mem3, W, delta_xi, R_c_prev, q_d_prev, wrench_offset, telemetry,
-                  dist_raw, scales, dist_row, f_lo, f_hi, m_max, table, applied, reduced, quad_aero, payload_aero,
+                  f, M, dist_raw, scales, dist_row, f_lo, f_hi, m_max, table, applied, reduced, quad_aero, payload_aero,
                   wrench, thrust, moment, limits, log_table, slot, t, parts):
     """The runner's step for the ideal stages, between the PyBullet calls, in the runner's order:
     read-out arithmetic, controller, scaled disturbances, actuator clip, body wrenches, divergence
-    check (its code, value, index are returned), log row. Every part is the stage's own kernel."""
+    check (its code, value, index are returned), log row. Every part is the stage's own kernel.
+    f (n,) and M (n, 3) are the controller's thrust_cmd and moment_cmd: views of `telemetry`
+    that its telemetry layout gives (Command.from_telemetry), so control_step fills them."""
     n = rho.shape[0]
     fill_state(raw, rho, length, broken, state)
     control_step(state, ref, dt, params, p3, centers, inv_two_b2, ctrl_rho, p_pinv, internal_gain, normals, quad,
                  mem3, W, delta_xi, R_c_prev, q_d_prev, wrench_offset, telemetry)
-    f = telemetry[18 + 12 * n:18 + 13 * n]  # thrust_cmd, then moment_cmd (geometric.telemetry_layout)
-    M = telemetry[18 + 13 * n:18 + 16 * n].reshape(n, 3)
     x0, v0, R0, Omega0, x, v, R, Omega, q, omega = state_views(state, n)
     scaled_disturbances(dist_raw, scales, dist_row)
     wrench_step(f, M, f_lo, f_hi, m_max, table, applied, reduced)
@@ -136,6 +136,7 @@ class CompiledLoop:
         self.log = RunLog(runner.layouts, select=select, every=log_every(s),
                           observe=lambda rows: self.metrics.add(self.log.full_layout.unpack(rows)))
         self.controller_arguments = a.controller.kernel_arguments()
+        self.command = (a.controller.command.thrust, a.controller.command.moment)  # views of its telemetry
         act = a.actuator
         self.actuator_arguments = (act.thrust_min, act.thrust_max, act.moment_max, act.table, act.applied,
                                    act.reduced)
@@ -158,7 +159,7 @@ class CompiledLoop:
         parts = (self.state, ref, a.controller.telemetry, self.thrust, self.moment.reshape(-1), self.mass,
                  self.dist_row, plant.taut, plant.broken, self.tunables)
         code, _, _ = compiled_step(raw, self.rho, self.length, plant.broken, self.state, ref,
-                                   *self.controller_arguments, self.dist_rows[i], a.disturbances.scales,
+                                   *self.controller_arguments, *self.command, self.dist_rows[i], a.disturbances.scales,
                                    self.dist_row, *self.actuator_arguments, self.quad_aero, self.payload_aero,
                                    self.wrench, self.thrust, self.moment, self.limits, log.table, log.slot(),
                                    k * self.dt, parts)
