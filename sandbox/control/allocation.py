@@ -8,7 +8,7 @@ mu_id is the force cable i must exert ON THE PAYLOAD (world frame).
   ambiguity 2). This is the "nominal" allocation.
 - The nominal allocation knows no limits: a wrench that asks a cable to push, or to pull more
   than its quadrotor can lift, gets it, and the cable level then flips q_d = -mu_d / |mu_d|
-  (issue #10's failure chain). With `allocation.bounded` the nominal answer is kept whenever it is
+  (docs/reproduction.md). With `allocation.bounded` the nominal answer is kept whenever it is
   inside the bounds (checked at the cost of a few comparisons), and otherwise replaced by the
   closest feasible wrench, a small QP (sandbox/control/qp.py):
 
@@ -20,7 +20,7 @@ mu_id is the force cable i must exert ON THE PAYLOAD (world frame).
   weighing moments as forces at the attachment radius r, and the vertical force w_z times more:
   carrying the payload comes before steering it. The m-gon lies inside the cone of
   half-angle theta about the vertical, so q_d stays within theta of the vertical; t_max_z is the
-  vertical pull of t_max at the hover angle (geometric.allocation_bounds). eps only picks one answer among the
+  vertical pull of t_max at the hover angle (design.allocation_bounds). eps only picks one answer among the
   cable-force sets that give the same wrench (the one nearest the nominal), trading at most a
   relative eps of wrench error. Why eps = 1e-3 and not smaller: when every vertical pull sits at
   t_min (a gust lifting the payload), the horizontal forces that sum to zero are free, and with

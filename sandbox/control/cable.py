@@ -25,7 +25,7 @@ Choices, each documented in docs/reproduction.md with its evidence:
   acceleration), not measured ones, which would need differentiated velocities (notes, ambiguity 5).
 - `cable.max_correction` (rad/s^2, 0 = off) saturates |c_i| as a vector: a commanded tension near
   zero makes q_id swing fast, and an unsaturated correction then asks the quadrotor for an
-  acceleration no vehicle has (issue #10's failure chain).
+  acceleration no vehicle has (docs/reproduction.md).
 """
 
 from __future__ import annotations
