@@ -36,7 +36,7 @@ from sandbox.control.params import ALLOCATION_AT, ATTITUDE_AT, CABLE_AT, FIRST_L
 from sandbox.control.tunables import Tunable, TunableSet, slot_getter, slot_setter
 from sandbox.core.jit import jit
 from sandbox.core.layout import Layout
-from sandbox.core.state import Command, state_views, tension_view
+from sandbox.core.state import Command, field_start, field_starts, state_views, tension_view
 
 @dataclass(frozen=True)
 class ControllerModel:
@@ -72,6 +72,44 @@ def telemetry_layout(n: int) -> Layout:
     ])
 
 
+# Where each telemetry field starts, (a, b) for a + b n (state.field_starts): control_step writes
+# every field at its layout's offset, as module-level constants numba compiles in.
+_TELEMETRY_STARTS = field_starts(telemetry_layout)
+OUT_F_D = _TELEMETRY_STARTS["F_d"]
+OUT_M_D = _TELEMETRY_STARTS["M_d"]
+OUT_E_X0 = _TELEMETRY_STARTS["e_x0"]
+OUT_E_V0 = _TELEMETRY_STARTS["e_v0"]
+OUT_E_R0 = _TELEMETRY_STARTS["e_R0"]
+OUT_E_OMEGA0 = _TELEMETRY_STARTS["e_Omega0"]
+OUT_MU_D = _TELEMETRY_STARTS["mu_d"]
+OUT_U = _TELEMETRY_STARTS["u"]
+OUT_E_Q = _TELEMETRY_STARTS["e_q"]
+OUT_E_RI = _TELEMETRY_STARTS["e_Ri"]
+OUT_THRUST = _TELEMETRY_STARTS["thrust_cmd"]
+OUT_MOMENT = _TELEMETRY_STARTS["moment_cmd"]
+OUT_M_BAR = _TELEMETRY_STARTS["m_bar"]
+OUT_J_BAR = _TELEMETRY_STARTS["J_bar"]
+OUT_PHI_X = _TELEMETRY_STARTS["phi_x"]
+OUT_PHI_R = _TELEMETRY_STARTS["phi_R"]
+OUT_DELTA_X0 = _TELEMETRY_STARTS["delta_x0_bar"]
+OUT_DELTA_R0 = _TELEMETRY_STARTS["delta_R0_bar"]
+OUT_DELTA_XI = _TELEMETRY_STARTS["delta_xi_bar"]
+OUT_BOUNDED = _TELEMETRY_STARTS["allocation_bounded"]
+OUT_SATURATED = _TELEMETRY_STARTS["command_saturated"]
+OUT_Q_D = _TELEMETRY_STARTS["q_d"]
+OUT_GATED = _TELEMETRY_STARTS["adaptation_gated"]
+OUT_HEDGE_X = _TELEMETRY_STARTS["hedge_e_x0"]
+OUT_HEDGE_R = _TELEMETRY_STARTS["hedge_e_R0"]
+assert len(_TELEMETRY_STARTS) == 25, "every telemetry field needs its constant and its write in control_step"
+
+
+@jit
+def put(out, at, n, values):
+    """Writes `values` (any shape, C order) into the telemetry field at `at` (field_starts) of `out`."""
+    start = field_start(at, n)
+    out[start:start + values.size] = values.ravel()
+
+
 @jit
 def control_step(state, ref, dt, params, p3, centers, inv_two_b2, rho, p_pinv, internal_gain, normals, quad,
                  mem3, W, delta_xi, R_c_prev, q_d_prev, wrench_offset, out):
@@ -98,33 +136,36 @@ def control_step(state, ref, dt, params, p3, centers, inv_two_b2, rho, p_pinv, i
     u, e_q, q_d = thrust_vectors(mu_d, q, omega, a, quad[:, MASS], quad[:, ML], cp, q_d_prev)  # Lee 2018
     thrust, moment, e_Ri, saturated = attitude_control(u, R, Omega, quad, ap, R_c_prev)  # Lee 2010 / B&D 2018
 
-    k = 0
-    for part in (F_d, M_d, e_x, e_v, e_R, e_Om):
-        out[k:k + 3] = part
-        k += 3
-    for part in (mu_d, u, e_q, e_Ri):
-        out[k:k + 3 * n] = part.ravel()
-        k += 3 * n
-    out[k:k + n] = thrust
-    k += n
-    out[k:k + 3 * n] = moment.ravel()
-    k += 3 * n
-    for row in (M_BAR, J_BAR, PHI_X, PHI_R, DELTA_X0, DELTA_R0):
-        out[k:k + 3] = mem3[row]
-        k += 3
-    out[k:k + 3 * n] = delta_xi.ravel()
-    k += 3 * n
     lower = bound_active
     for i in range(n):
         lower = max(lower, saturated[i])
     mem3[LOWER_SATURATED, 0] = lower  # read by the next step's adaptation (adaptation.freeze_when_saturated)
-    out[k] = bound_active
-    out[k + 1:k + 1 + n] = saturated
-    out[k + 1 + n:k + 1 + 4 * n] = q_d.ravel()
-    k += 1 + 4 * n
-    out[k] = mem3[GATE, GATE_GATED]
-    out[k + 1:k + 4] = mem3[HEDGE_X]
-    out[k + 4:k + 7] = mem3[HEDGE_R]
+
+    put(out, OUT_F_D, n, F_d)
+    put(out, OUT_M_D, n, M_d)
+    put(out, OUT_E_X0, n, e_x)
+    put(out, OUT_E_V0, n, e_v)
+    put(out, OUT_E_R0, n, e_R)
+    put(out, OUT_E_OMEGA0, n, e_Om)
+    put(out, OUT_MU_D, n, mu_d)
+    put(out, OUT_U, n, u)
+    put(out, OUT_E_Q, n, e_q)
+    put(out, OUT_E_RI, n, e_Ri)
+    put(out, OUT_THRUST, n, thrust)
+    put(out, OUT_MOMENT, n, moment)
+    put(out, OUT_M_BAR, n, mem3[M_BAR])
+    put(out, OUT_J_BAR, n, mem3[J_BAR])
+    put(out, OUT_PHI_X, n, mem3[PHI_X])
+    put(out, OUT_PHI_R, n, mem3[PHI_R])
+    put(out, OUT_DELTA_X0, n, mem3[DELTA_X0])
+    put(out, OUT_DELTA_R0, n, mem3[DELTA_R0])
+    put(out, OUT_DELTA_XI, n, delta_xi)
+    out[field_start(OUT_BOUNDED, n)] = bound_active
+    put(out, OUT_SATURATED, n, saturated)
+    put(out, OUT_Q_D, n, q_d)
+    out[field_start(OUT_GATED, n)] = mem3[GATE, GATE_GATED]
+    put(out, OUT_HEDGE_X, n, mem3[HEDGE_X])
+    put(out, OUT_HEDGE_R, n, mem3[HEDGE_R])
 
 
 @jit
