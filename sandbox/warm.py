@@ -31,7 +31,7 @@ def _solve_one_bounded_allocation() -> None:
     bounds[allocation.CONE_SLOPE], bounds[allocation.MOMENT_WEIGHT], bounds[allocation.VERTICAL_WEIGHT] = 1.0, 4.0, 1.0
     # a downward force: no cable can push, so a bound is active and the QP runs
     allocation.allocate(np.eye(3), np.array([0.0, 0.0, -10.0]), np.zeros(3), rho, p_pinv, internal, bounds,
-                allocation.polygon_normals())
+                        allocation.polygon_normals())
 
 
 def warm() -> float:

@@ -88,11 +88,13 @@ def test_the_networks_learn_only_the_achievable_part_of_an_error():
     for name, c in (("on", on), ("off", off)):
         W0 = c.W.copy()
         J0 = c.mem3[first_level.J_BAR].copy()
-        F_d, M_d, *_ = first_level.first_level(np.zeros(3), np.zeros(3), R0, e_Om, np.array([(0.0, 0.0, -1.0)] * 3), TAUT,
-                                      np.zeros(3), np.zeros(3), np.zeros(3), np.eye(3), np.zeros(3), np.zeros(3),
-                                      c.params[:first_level.N_SCALARS], c.p3, c.centers, c.inv_two_b2, c.rho, c.mem3, c.W,
-                                      c.delta_xi, 1e-9)  # dt ~ 0: the hedge states stay where they were set
-        results[name] = (np.abs(c.W[first_level.NET_R] - W0[first_level.NET_R]).max(), np.abs(c.mem3[first_level.J_BAR] - J0).max(), M_d)
+        F_d, M_d, *_ = first_level.first_level(
+            np.zeros(3), np.zeros(3), R0, e_Om, np.array([(0.0, 0.0, -1.0)] * 3), TAUT,
+            np.zeros(3), np.zeros(3), np.zeros(3), np.eye(3), np.zeros(3), np.zeros(3),
+            c.params[:first_level.N_SCALARS], c.p3, c.centers, c.inv_two_b2, c.rho, c.mem3, c.W,
+            c.delta_xi, 1e-9)  # dt ~ 0: the hedge states stay where they were set
+        results[name] = (np.abs(c.W[first_level.NET_R] - W0[first_level.NET_R]).max(),
+                         np.abs(c.mem3[first_level.J_BAR] - J0).max(), M_d)
     assert results["on"][0] < 1e-6 * results["off"][0]  # weights: nothing to learn once hedged
     assert results["off"][1] > 0.0 and results["on"][1] < 1e-6 * results["off"][1]  # the inertia law too
     np.testing.assert_allclose(results["on"][2], results["off"][2], rtol=0, atol=1e-6)  # same PD moment

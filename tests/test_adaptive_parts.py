@@ -48,16 +48,17 @@ def first_level_step(c, e_x=(0.0, 0.0, 0.0), e_v=(0.0, 0.0, 0.0), Omega0=(0.0, 0
                      tension=TAUT):
     """One call of the first-level kernel with the payload at e_x, e_v (reference at rest at 0, level)."""
     q = np.array(q if q is not None else [(0.0, 0.0, -1.0)] * 3, dtype=float)
-    return first_level.first_level(np.array(e_x, float), np.array(e_v, float), EYE, np.array(Omega0, float), q,
-                          np.asarray(tension, float), ZERO, ZERO,
-                          ZERO, EYE, ZERO, ZERO, c.params[FIRST_LEVEL_AT:CABLE_AT], c.p3, c.centers, c.inv_two_b2, c.rho, c.mem3,
-                          c.W, c.delta_xi, dt)
+    return first_level.first_level(
+        np.array(e_x, float), np.array(e_v, float), EYE, np.array(Omega0, float), q, np.asarray(tension, float),
+        ZERO, ZERO, ZERO, EYE, ZERO, ZERO, c.params[FIRST_LEVEL_AT:CABLE_AT], c.p3, c.centers, c.inv_two_b2, c.rho,
+        c.mem3, c.W, c.delta_xi, dt)
 
 
 def adapt(c, s_x, e_Om, U_x, U_R, dt):
     l = c.W.shape[2]
     first_level.adapt(np.array(s_x, float), np.array(e_Om, float), np.array(U_x, float), np.array(U_R, float),
-             np.zeros((3, l)), np.zeros((3, l)), c.params[FIRST_LEVEL_AT:CABLE_AT], c.p3, c.mem3, c.W, dt, ALL_AXES, ALL_AXES)
+                      np.zeros((3, l)), np.zeros((3, l)), c.params[FIRST_LEVEL_AT:CABLE_AT], c.p3, c.mem3, c.W, dt,
+                      ALL_AXES, ALL_AXES)
 
 
 def test_rbf_matches_hand_computed_values():
@@ -140,14 +141,16 @@ def test_rotational_networks_can_have_their_own_centres_and_widths():
     ring = [(3.0, 0.0), (0.0, 3.0), (-3.0, 0.0), (0.0, -3.0), (2.0, 2.0)]
     cfg = paper(networks={"rotational_centers": ring, "rotational_widths": [1.0] * 5})
     c = make(cfg)
-    assert c.centers[first_level.NET_R].tolist() == [list(p) for p in ring] and c.inv_two_b2[first_level.NET_R].tolist() == [0.5] * 5
+    assert c.centers[first_level.NET_R].tolist() == [list(p) for p in ring]
+    assert c.inv_two_b2[first_level.NET_R].tolist() == [0.5] * 5
     assert c.centers[first_level.NET_X].tolist() == [list(p) for p in default_centers(5)]  # translational keep `centers`
     # hbar at the origin from the rotational centres: exp(-9/2) four times and exp(-8/2) once
     h = hidden_layer(0.0, 0.0, c.centers[first_level.NET_R], c.inv_two_b2[first_level.NET_R])
     assert h == pytest.approx([math.exp(-4.5)] * 4 + [math.exp(-4.0)], rel=1e-15)
     # unset: the rotational networks share `centers` / `widths`
     c0 = make(paper())
-    assert c0.centers[first_level.NET_R].tolist() == c0.centers[first_level.NET_X].tolist() == [list(p) for p in default_centers(5)]
+    assert (c0.centers[first_level.NET_R].tolist() == c0.centers[first_level.NET_X].tolist()
+            == [list(p) for p in default_centers(5)])
     assert c0.inv_two_b2[first_level.NET_R].tolist() == c0.inv_two_b2[first_level.NET_X].tolist()
     with pytest.raises(Exception):
         msgspec.convert({"networks": {"rotational_centers": ring[:3]}}, ControllerConfig)
@@ -162,14 +165,15 @@ def test_weight_leakage_decays_the_weights_and_zero_is_the_papers_law():
     first_level_step(c, dt=0.001)  # zero error: only the leakage acts
     assert c.W[first_level.NET_X, 0] == pytest.approx([0.5] * 5)  # 1 - 0.001 * 5000 * 0.1
     assert c.W[first_level.NET_R, 1] == pytest.approx([0.7] * 5)  # 1 - 0.001 * 1500 * 0.2
-    assert c.W[first_level.NET_X, 1].tolist() == [1.0] * 5 and c.W[first_level.NET_R, 0].tolist() == [1.0] * 5  # sigma 0: no decay
+    assert c.W[first_level.NET_X, 1].tolist() == [1.0] * 5  # sigma 0: no decay
+    assert c.W[first_level.NET_R, 0].tolist() == [1.0] * 5
     printed = make(paper())
     s_x = np.array([0.0, 0.0, 7.0 / 1000.0])  # gamma_x,z s = 7
     h = np.zeros((3, 5))
     h[2] = 0.9
     printed.W[:] = 0.3
-    first_level.adapt(s_x, ZERO, ZERO, ZERO, h, np.zeros((3, 5)), printed.params[FIRST_LEVEL_AT:CABLE_AT], printed.p3, printed.mem3,
-             printed.W, 0.002, ALL_AXES, ALL_AXES)
+    first_level.adapt(s_x, ZERO, ZERO, ZERO, h, np.zeros((3, 5)), printed.params[FIRST_LEVEL_AT:CABLE_AT], printed.p3,
+                      printed.mem3, printed.W, 0.002, ALL_AXES, ALL_AXES)
     assert printed.W[first_level.NET_X, 2].tolist() == [0.3 + 0.002 * 7.0 * 0.9] * 5  # the paper's Euler step, bit for bit
 
 
@@ -244,4 +248,5 @@ def test_dead_zone_stops_the_laws_only_inside_its_lyapunov_level(scale, learns):
     first_level_step(c, e_x=(0.0, 0.0, e_z))
     assert (c.mem3[first_level.M_BAR, 2] != m0[2]) == learns
     assert (not np.array_equal(c.W[first_level.NET_X, 2], W0[first_level.NET_X, 2])) == learns
-    assert c.mem3[first_level.M_BAR, 0] == m0[0] and np.array_equal(c.W[first_level.NET_X, :2], W0[first_level.NET_X, :2])  # no x, y error
+    assert c.mem3[first_level.M_BAR, 0] == m0[0]  # no x, y error
+    assert np.array_equal(c.W[first_level.NET_X, :2], W0[first_level.NET_X, :2])

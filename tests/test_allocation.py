@@ -207,7 +207,7 @@ def test_an_infinite_upper_bound_leaves_the_other_bounds_in_force():
     rho, p_pinv, internal, bounds, normals = bounded_setup(3, rng)
     bounds[allocation.T_MAX_Z] = np.inf
     mu, active = allocation.allocate(np.eye(3), np.array([0.0, 0.0, -30.0]), np.zeros(3), rho, p_pinv, internal, bounds,
-                             normals)
+                                     normals)
     assert active == 1.0 and np.all(mu[:, 2] >= bounds[allocation.T_MIN] - 1e-9)
     F = np.array([0.0, 0.0, 30.0])
     mu, active = allocation.allocate(np.eye(3), F, np.zeros(3), rho, p_pinv, internal, bounds, normals)
@@ -224,7 +224,7 @@ def test_bounded_allocation_never_commands_a_push():
     rng = np.random.default_rng(11)
     rho, p_pinv, internal, bounds, normals = bounded_setup(3, rng)
     mu, active = allocation.allocate(np.eye(3), np.array([0.0, 0.0, -30.0]), np.zeros(3), rho, p_pinv, internal, bounds,
-                             normals)
+                                     normals)
     assert active == 1.0
     np.testing.assert_allclose(mu[:, 2], bounds[allocation.T_MIN], atol=1e-9)
     q_d = -mu / np.linalg.norm(mu, axis=1, keepdims=True)

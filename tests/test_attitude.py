@@ -22,16 +22,18 @@ class AttitudeControl:
         self.ap[attitude.YAW_COS], self.ap[attitude.YAW_SIN] = np.cos(yaw_rad), np.sin(yaw_rad)
         self.ap[attitude.RATE_FF], self.ap[attitude.DT_ATT] = float(rate_feedforward), dt
         self.ap[attitude.LAW_TILT] = float(law == "tilt_prioritized")
-        self.ap[attitude.SATURATE_ON], self.ap[attitude.SATURATE_VECTOR] = float(saturation != "none"), float(saturation == "vector")
+        self.ap[attitude.SATURATE_ON] = float(saturation != "none")
+        self.ap[attitude.SATURATE_VECTOR] = float(saturation == "vector")
         self.ap[attitude.BRAKE_FRACTION] = brake_fraction
         self.R_c_prev = np.zeros((1, 3, 3))
 
     def desired_rotation(self, u):
-        return attitude.desired_rotation(np.asarray(u, dtype=float), np.array([self.ap[attitude.YAW_COS], self.ap[attitude.YAW_SIN], 0.0]))
+        b1d = np.array([self.ap[attitude.YAW_COS], self.ap[attitude.YAW_SIN], 0.0])
+        return attitude.desired_rotation(np.asarray(u, dtype=float), b1d)
 
     def control(self, i, u, R, Omega):
         f, M, e_R, _ = attitude.attitude_control(np.asarray(u, dtype=float)[None], np.asarray(R, dtype=float)[None],
-                                           np.asarray(Omega, dtype=float)[None], self.quad, self.ap, self.R_c_prev)
+                                                 np.asarray(Omega, dtype=float)[None], self.quad, self.ap, self.R_c_prev)
         return f[0], M[0], e_R[0]
 
 

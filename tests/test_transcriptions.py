@@ -72,8 +72,8 @@ def test_eqs_4_to_8_and_13_14_payload_wrench(case):
     W = c.W.copy()
 
     F_d, M_d, *_ = first_level.first_level(x0, v0, R0, Omega0, q, np.full(len(q), 10.0), x_d, v_d, a_d, R_d, Omega_d,
-                                  Omega_dot_d, p, p3,
-                                  c.centers, c.inv_two_b2, c.rho, c.mem3, c.W, c.delta_xi, 0.002)
+                                           Omega_dot_d, p, p3, c.centers, c.inv_two_b2, c.rho, c.mem3, c.W, c.delta_xi,
+                                           0.002)
 
     # Notation 1
     e_x, e_v = x0 - x_d, v0 - v_d
