@@ -105,7 +105,15 @@ assert len(_TELEMETRY_STARTS) == 25, "every telemetry field needs its constant a
 
 @jit
 def put(out, at, n, values):
-    """Writes `values` (any shape, C order) into the telemetry field at `at` (field_starts) of `out`."""
+    """Writes the vector `values` into the telemetry field at `at` (field_starts) of `out`."""
+    start = field_start(at, n)
+    out[start:start + values.shape[0]] = values
+
+
+@jit
+def put_rows(out, at, n, values):
+    """Writes the (n, 3) array `values`, row after row, into the telemetry field at `at` of `out`
+    (a separate kernel from `put`: the ravel a vector does not need costs a call per field)."""
     start = field_start(at, n)
     out[start:start + values.size] = values.ravel()
 
@@ -147,22 +155,22 @@ def control_step(state, ref, dt, params, p3, centers, inv_two_b2, rho, p_pinv, i
     put(out, OUT_E_V0, n, e_v)
     put(out, OUT_E_R0, n, e_R)
     put(out, OUT_E_OMEGA0, n, e_Om)
-    put(out, OUT_MU_D, n, mu_d)
-    put(out, OUT_U, n, u)
-    put(out, OUT_E_Q, n, e_q)
-    put(out, OUT_E_RI, n, e_Ri)
+    put_rows(out, OUT_MU_D, n, mu_d)
+    put_rows(out, OUT_U, n, u)
+    put_rows(out, OUT_E_Q, n, e_q)
+    put_rows(out, OUT_E_RI, n, e_Ri)
     put(out, OUT_THRUST, n, thrust)
-    put(out, OUT_MOMENT, n, moment)
+    put_rows(out, OUT_MOMENT, n, moment)
     put(out, OUT_M_BAR, n, mem3[M_BAR])
     put(out, OUT_J_BAR, n, mem3[J_BAR])
     put(out, OUT_PHI_X, n, mem3[PHI_X])
     put(out, OUT_PHI_R, n, mem3[PHI_R])
     put(out, OUT_DELTA_X0, n, mem3[DELTA_X0])
     put(out, OUT_DELTA_R0, n, mem3[DELTA_R0])
-    put(out, OUT_DELTA_XI, n, delta_xi)
+    put_rows(out, OUT_DELTA_XI, n, delta_xi)
     out[field_start(OUT_BOUNDED, n)] = bound_active
     put(out, OUT_SATURATED, n, saturated)
-    put(out, OUT_Q_D, n, q_d)
+    put_rows(out, OUT_Q_D, n, q_d)
     out[field_start(OUT_GATED, n)] = mem3[GATE, GATE_GATED]
     put(out, OUT_HEDGE_X, n, mem3[HEDGE_X])
     put(out, OUT_HEDGE_R, n, mem3[HEDGE_R])
