@@ -66,13 +66,26 @@ class Tunable:
         return self.slider if self.slider is not None else (self.low, self.high)
 
 
-def slot_setter(array, index: int) -> Callable[[float], None]:
-    """A setter that writes one slot of a parameter array in place (compiled kernels hold the array)."""
+def slot_getter(array, index) -> Callable[[], float]:
+    """A getter that reads array[index] (index: an int, or a tuple for a row's entry)."""
+    def get() -> float:
+        return array[index]
 
-    def write(value: float) -> None:
-        array[index] = value
+    return get
 
-    return write
+
+def slot_setter(array, index, scale=None) -> Callable[[float], None]:
+    """A setter that writes the value into array[index], or value * scale when a scale is given (a
+    gain scale times the scenario's vector). `array` must be the very array the kernel reads (or a
+    view of it), never a copy: compiled kernels hold it."""
+    if scale is None:
+        def set_slot(value: float) -> None:
+            array[index] = value
+    else:
+        def set_slot(value: float) -> None:
+            array[index] = value * scale
+
+    return set_slot
 
 
 class TunableSet:
