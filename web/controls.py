@@ -57,9 +57,9 @@ class KnobWidget:
         lo, hi = knob.slider_range()
         unit = f" [{knob.unit}]" if knob.unit else ""
         off = "" if knob.enabled else OFF
-        self.slider = gui.add_slider(f"{knob.label}{' (log)' if knob.log else unit}", lo, hi,
-                                     0.01 if knob.log else knob.step,
-                                     knob.to_slider(value if value is not None else knob.low),
+        self.slider = gui.add_slider(f"{knob.label}{' (log)' if knob.tunable.log else unit}", lo, hi,
+                                     0.01 if knob.tunable.log else knob.step,
+                                     knob.to_slider(value if value is not None else knob.slider_range_values()[0]),
                                      marks=knob.slider_marks() or None, hint=knob.hint + off, disabled=not knob.enabled)
         with gui.add_form(None) as self.form:
             self.box = gui.add_text(f"{knob.label} ={unit}", fmt(value), disabled=not knob.enabled,
@@ -182,7 +182,8 @@ class Controls:
                   "gains": ("Controller gains", [k for k in knobs.values() if k.kind == "tunable"], False)}
         widgets = dict(self.knob_widgets)  # swapped in whole: readers see the old set or the new one
         for group, (title, group_knobs, expand) in groups.items():
-            signature = tuple(replace(k, enabled=True) for k in group_knobs)
+            # whether a tunable applies only switches its control on or off, in place
+            signature = tuple(replace(k, enabled=True, tunable=replace(k.tunable, applies=True)) for k in group_knobs)
             if signature == self._signatures.get(group):
                 for k in group_knobs:
                     widgets[k.key].set_knob(k)

@@ -17,7 +17,7 @@ from pathlib import Path
 
 from sandbox.control.registry import allowed_text, is_known
 from sandbox.core.tunables import Tunable
-from sandbox.plant.tunables import MASS_MIN_KG  # noqa: F401  (the mass knob's floor, for the tests and docs)
+from sandbox.plant.common import MASS_MIN_KG  # noqa: F401  (the mass knob's floor, for the tests and docs)
 
 SPEEDS = {"x0.25": 0.25, "x0.5": 0.5, "x1": 1.0, "x2": 2.0, "x4": 4.0, "max": None}  # None: as fast as possible
 DISTURBANCE_MAX = 3.0
@@ -59,22 +59,6 @@ class Knob:
     def unit(self) -> str:
         return self.tunable.unit
 
-    @property
-    def log(self) -> bool:
-        return self.tunable.log
-
-    @property
-    def zero_allowed(self) -> bool:
-        return self.tunable.zero_allowed
-
-    @property
-    def low(self) -> float:
-        return self.slider_range_values()[0]
-
-    @property
-    def high(self) -> float:
-        return self.slider_range_values()[1]
-
     def slider_range_values(self) -> tuple[float, float]:
         return self.tunable.slider_range()
 
@@ -90,7 +74,7 @@ class Knob:
     # 0 when the range starts at 0 (or allows it).
     def slider_range(self) -> tuple[float, float]:
         low, high = self.slider_range_values()
-        if not self.log:
+        if not self.tunable.log:
             return low, high
         hi = math.log10(high)
         lo = math.log10(low) if low > 0 else hi - LOG_DECADES_BELOW_OFF
@@ -98,7 +82,7 @@ class Knob:
 
     def to_slider(self, value: float) -> float:
         low, high = self.slider_range_values()
-        if not self.log:
+        if not self.tunable.log:
             return min(max(value, low), high)
         lo, hi = self.slider_range()
         return lo if value <= 0.0 else min(max(math.log10(value), lo), hi)
@@ -106,20 +90,20 @@ class Knob:
     def from_slider(self, position: float) -> float:
         """The value of a slider position; always allowed (the rounding of 10**k kept inside)."""
         low, high = self.slider_range_values()
-        if not self.log:
+        if not self.tunable.log:
             return min(max(float(position), low), high)
         lo, _ = self.slider_range()
-        if position <= lo and (self.zero_allowed or low <= 0.0):
+        if position <= lo and (self.tunable.zero_allowed or low <= 0.0):
             return 0.0
         return min(max(10.0 ** float(position), low), high)
 
     def slider_marks(self) -> tuple:
         if self.marks:
             return self.marks
-        if not self.log:
+        if not self.tunable.log:
             return ()
         lo, hi = self.slider_range()
-        off = self.zero_allowed or self.slider_range_values()[0] <= 0.0
+        off = self.tunable.zero_allowed or self.slider_range_values()[0] <= 0.0
         return tuple((float(k), "off" if off and k == math.ceil(lo) and k == lo else f"1e{k}")
                      for k in range(math.ceil(lo), math.floor(hi) + 1))
 
