@@ -32,12 +32,13 @@ run: $(STAMP)
 browser-deps: $(TEST_STAMP)
 	command -v chromium >/dev/null || (apt-get update && DEBIAN_FRONTEND=noninteractive apt-get install -y chromium)
 
-# The browser tests measure latency (slider -> plant <= 100 ms): they run alone after the rest, which
-# runs on every core; beside another worker the simulation thread was once starved to 109 ms.
+# tests/unit and tests/integration run on every core; the browser tests measure latency (slider ->
+# plant <= 100 ms), so they run alone after the rest: beside another worker the simulation thread was
+# once starved to 109 ms.
 test: $(TEST_STAMP) browser-deps
 	$(PY) -m sandbox.warm
-	$(PY) -m pytest --ignore=tests/test_web_browser.py
-	$(PY) -m pytest -n 0 tests/test_web_browser.py
+	$(PY) -m pytest tests/unit tests/integration
+	$(PY) -m pytest -n 0 tests/browser
 
 bench: $(STAMP)
 	$(VENV)/bin/sandbox bench
