@@ -9,14 +9,12 @@ identical step after step. One differing bit in any stage would grow into a diff
 
 from __future__ import annotations
 
-
 import numpy as np
 import pytest
 
 from sandbox.api import make_runner
 from sandbox.bench.layers import CompiledLoop
 from tests.support.paths import SCENARIOS
-
 
 
 @pytest.mark.parametrize("controller", ["baseline", "adaptive_neuro"])

@@ -4,6 +4,7 @@ imported unless a package or the running script declared it."""
 
 from __future__ import annotations
 
+import functools
 import subprocess
 import sys
 
@@ -22,6 +23,7 @@ PATH = "sandbox.examples.team_pd:TeamPDController"
 G = 9.81
 
 
+@functools.cache  # kp 16 is flown by two tests: the same 10 s run, deterministic, flown once
 def _sag(kp: float, name: str = "team_pd") -> tuple[float, object]:
     result, runner = simulate(HOVER, controller=name, duration=10.0, overrides={"controller.settings": {"kp": kp}})
     assert result.status.value == "completed", result.reason
