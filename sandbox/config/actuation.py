@@ -24,7 +24,7 @@ TimeConstant = Annotated[float, msgspec.Meta(gt=0, le=10.0)]
 RotorSpeed = Annotated[float, msgspec.Meta(ge=0, le=1e5)]
 
 
-class RotorConfig(Strict):
+class RotorConfig(Strict, frozen=True):
     """Rotor j gives thrust k_f w_j^2 along body z and a drag torque k_m w_j^2 against its spin.
     The motor follows its commanded speed with a first-order lag, `time_constant_up_s` when
     speeding up and `time_constant_down_s` when slowing down."""
@@ -51,6 +51,6 @@ class RotorConfig(Strict):
             raise ValueError(f"speed_min_radps must be less than speed_max_radps ({hi}), got {lo}")
 
 
-class ActuationConfig(Strict):
+class ActuationConfig(Strict, frozen=True):
     model: Literal["wrench", "rotors"] = "wrench"
     rotors: RotorConfig = RotorConfig()  # model `rotors` only

@@ -25,7 +25,7 @@ Area3 = tuple[Area, Area, Area]
 DragCoefficient3 = tuple[DragCoefficient, DragCoefficient, DragCoefficient]
 
 
-class QuadrotorDrag(Strict):
+class QuadrotorDrag(Strict, frozen=True):
     """Quadratic drag F = -1/2 rho |v_a| diag(C_D A) v_a in the body frame, v_a the body's velocity
     relative to the air; per body axis x, y, z. Defaults: RotorPy's Hummingbird parasitic drag
     c_D = (0.5e-2, 0.5e-2, 1e-2) N/(m/s)^2 written as C_D = 1 on A = 2 c_D / rho (rho = 1.225), so
@@ -35,7 +35,7 @@ class QuadrotorDrag(Strict):
     drag_coefficient: DragCoefficient3 = (1.0, 1.0, 1.0)
 
 
-class PayloadDrag(Strict):
+class PayloadDrag(Strict, frozen=True):
     """The same law on the payload. Defaults: the faces of urdf/payload.urdf's 1.0 x 1.0 x 0.2 m box
     with a cube's C_D = 1.05 (Hoerner, Fluid-Dynamic Drag, 1965); a choice, the box is no cube."""
 
@@ -43,7 +43,7 @@ class PayloadDrag(Strict):
     drag_coefficient: DragCoefficient3 = (1.05, 1.05, 1.05)
 
 
-class RotorDrag(Strict):
+class RotorDrag(Strict, frozen=True):
     """RotorPy's rotor drag ("H force") at each hub: H_j = -w_j diag(k_d, k_d, k_z) v_j, with v_j
     the hub's air-relative velocity in the body frame. Defaults: RotorPy's Hummingbird."""
 
@@ -52,7 +52,7 @@ class RotorDrag(Strict):
     k_z_kgprad: RotorDragCoefficient = 2.32e-4  # along the rotor axis (induced inflow)
 
 
-class Downwash(Strict):
+class Downwash(Strict, frozen=True):
     """Each quadrotor's wake as a round turbulent jet along its -b3 axis (momentum theory at the
     source, then the self-similar jet of Pope, Turbulent Flows, 2000, Sec. 5.1). It adds to the air
     velocity at every other body in it."""
@@ -65,7 +65,7 @@ class Downwash(Strict):
     spreading_rate: Annotated[float, msgspec.Meta(gt=0, le=1.0)] = 0.094
 
 
-class AerodynamicsConfig(Strict):
+class AerodynamicsConfig(Strict, frozen=True):
     enabled: bool = False
     air_density_kgpm3: Annotated[float, msgspec.Meta(gt=0, le=10.0)] = 1.225  # ISA sea level
     quadrotor: QuadrotorDrag = QuadrotorDrag()
@@ -74,7 +74,7 @@ class AerodynamicsConfig(Strict):
     downwash: Downwash = Downwash()
 
 
-class Gust(Strict):
+class Gust(Strict, frozen=True):
     """A gust event: velocity_mps (world frame) times a shape s(tau), tau = (t - start_s) /
     duration_s in [0, 1), zero outside. The same at every point (it is not advected)."""
 
@@ -86,7 +86,7 @@ class Gust(Strict):
     shape: Literal["one_minus_cosine", "rectangle", "triangle"] = "one_minus_cosine"
 
 
-class Turbulence(Strict):
+class Turbulence(Strict, frozen=True):
     """Dryden turbulence of MIL-F-8785C (low-altitude model), frozen and advected by the mean wind
     (Taylor's hypothesis). `intensity` sets W20, the wind speed at 20 ft the standard's intensities
     are given by: light 15 kt, moderate 30 kt, severe 45 kt."""
@@ -112,7 +112,7 @@ class Turbulence(Strict):
         return self.intensity != "none" or bool(self.wind_speed_20ft_mps)
 
 
-class WindConfig(Strict):
+class WindConfig(Strict, frozen=True):
     mean_mps: FiniteVec3 = (0.0, 0.0, 0.0)  # world frame (ENU)
     gusts: list[Gust] = []
     turbulence: Turbulence = Turbulence()

@@ -14,14 +14,14 @@ from sandbox.config.types import NonNegativeFloat, PositiveFloat, PositiveVec3, 
 
 
 
-class ReferenceModel(Strict):
+class ReferenceModel(Strict, frozen=True):
     """The controller's own payload model m0', J0' (never the plant's true values)."""
 
     payload_mass_kg: PositiveFloat = 1.0
     payload_inertia_kgm2: PositiveVec3 = (0.125, 0.125, 1.0 / 6.0)
 
 
-class PayloadGains(Strict):
+class PayloadGains(Strict, frozen=True):
     """First level, Eqs. 7-8, and the Q_j of the Lyapunov equation for P_j."""
 
     kp: PositiveVec3 = (20.0, 20.0, 1000.0)
@@ -35,7 +35,7 @@ class PayloadGains(Strict):
     gyroscopic_compensation: bool = False
 
 
-class IntegralGains(Strict):
+class IntegralGains(Strict, frozen=True):
     """Integral compensations, Eqs. 13-16."""
 
     enabled: bool = True
@@ -49,7 +49,7 @@ class IntegralGains(Strict):
     c_q: NonNegativeFloat = 0.01
 
 
-class AllocationConfig(Strict):
+class AllocationConfig(Strict, frozen=True):
     """Tension allocation (Eq. 3 plus an internal force; sandbox/control/allocation.py)."""
 
     # Hover angle of every cable from the vertical, set by an internal null-space force (Eq. 3 + N).
@@ -68,7 +68,7 @@ class AllocationConfig(Strict):
     vertical_weight: Annotated[float, msgspec.Meta(ge=1, le=1000)] = 1.0
 
 
-class CableGains(Strict):
+class CableGains(Strict, frozen=True):
     """Cable direction control u_i_perp of Lee 2018 (Sec. IV-C)."""
 
     kq: PositiveFloat = 100.0
@@ -85,7 +85,7 @@ class CableGains(Strict):
     omega_feedforward: Literal["none", "difference"] = "none"
 
 
-class AttitudeGains(Strict):
+class AttitudeGains(Strict, frozen=True):
     """Lee 2010 attitude control of each quadrotor. Moments are J_i * (-kR e_R - kOmega e_Omega),
     so these gains are in 1/s^2 and 1/s and the same numbers suit any quadrotor inertia."""
 
@@ -106,7 +106,7 @@ class AttitudeGains(Strict):
     saturation: Literal["none", "per_axis", "vector"] = "vector"
 
 
-class NetworkConfig(Strict):
+class NetworkConfig(Strict, frozen=True):
     """RBF networks of the adaptive-neuro controller (Eqs. 4-6, 11-12). Centres and widths are not
     given in the paper (only b_k in [1, 2]). `layout: rule` (the default) puts each family's
     centres on a ring whose radius follows from the first level's gains, so that near zero error a
@@ -146,7 +146,7 @@ class NetworkConfig(Strict):
                 raise ValueError(f"{name} needs {self.neurons} entries (networks.neurons); got {len(values)}")
 
 
-class AdaptationConfig(Strict):
+class AdaptationConfig(Strict, frozen=True):
     """Adaptive laws of m0_bar and J0_bar (Eqs. 9-10). `bound: soft` is the paper's third branch (a
     decay at rate s m^2/eta above the maximum); `hard` also clips the estimate to [minimum, maximum]
     (docs/reference/equations.md#a4-the-upper-bound-of-eqs-9-and-10)."""
@@ -204,7 +204,7 @@ class AdaptationConfig(Strict):
     sigma_J: NonNegativeFloat = 0.05
 
 
-class ControllerConfig(Strict):
+class ControllerConfig(Strict, frozen=True):
     # A built-in (`baseline`, `adaptive_neuro`) or a declared or registered controller of your own,
     # by name or import path (sandbox/control/registry.py, docs/guides/your-controller.md).
     name: str = "baseline"

@@ -29,11 +29,11 @@ class _Term(msgspec.Struct, forbid_unknown_fields=True, kw_only=True, frozen=Tru
             raise ValueError(f"window start_s must be less than end_s, got {list(self.window)}")
 
 
-class ConstantTerm(_Term, tag="constant"):
+class ConstantTerm(_Term, tag="constant", frozen=True):
     value: float
 
 
-class SineTerm(_Term, tag="sine"):
+class SineTerm(_Term, tag="sine", frozen=True):
     """amplitude * sin(2 pi frequency_hz t + phase_rad) + offset."""
 
     amplitude: float
@@ -42,7 +42,7 @@ class SineTerm(_Term, tag="sine"):
     offset: float = 0.0
 
 
-class NoiseTerm(_Term, tag="noise"):
+class NoiseTerm(_Term, tag="noise", frozen=True):
     """Zero-mean band-limited noise with standard deviation `std`, reproducible from the run seed."""
 
     std: NonNegative
@@ -50,7 +50,7 @@ class NoiseTerm(_Term, tag="noise"):
     seed_offset: int = 0  # change it to get another realisation with the same run seed
 
 
-class ExpressionTerm(_Term, tag="expression"):
+class ExpressionTerm(_Term, tag="expression", frozen=True):
     expr: str
 
 

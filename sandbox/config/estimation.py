@@ -20,19 +20,19 @@ from sandbox.config.types import Strict
 Psd = Annotated[float, msgspec.Meta(gt=0, le=1e6)]
 
 
-class _Translation(Strict, tag_field="type", kw_only=True):
+class _Translation(Strict, tag_field="type", kw_only=True, frozen=True):
     """Per-axis kinematic model of every body's position, driven by white noise in its highest
     derivative. A larger density follows manoeuvres faster and passes more measurement noise."""
 
 
-class ConstantVelocityModel(_Translation, tag="constant_velocity", kw_only=True):
+class ConstantVelocityModel(_Translation, tag="constant_velocity", kw_only=True, frozen=True):
     """State (p, v) per axis; white acceleration of spectral density q (m^2/s^3)."""
 
     payload_acceleration_psd_m2_s3: Psd = 0.03
     quadrotor_acceleration_psd_m2_s3: Psd = 0.3
 
 
-class ConstantAccelerationModel(_Translation, tag="constant_acceleration", kw_only=True):
+class ConstantAccelerationModel(_Translation, tag="constant_acceleration", kw_only=True, frozen=True):
     """State (p, v, a) per axis; white jerk of spectral density q (m^2/s^5)."""
 
     payload_jerk_psd_m2_s5: Psd = 0.3
@@ -42,7 +42,7 @@ class ConstantAccelerationModel(_Translation, tag="constant_acceleration", kw_on
 TranslationModel = Union[ConstantVelocityModel, ConstantAccelerationModel]
 
 
-class EstimationConfig(Strict):
+class EstimationConfig(Strict, frozen=True):
     """The filter starts from the run's initial state (the rest equilibrium the scenario defines)
     with the `initial_*` standard deviations as its uncertainty; the quadrotors' gyro biases start
     at 0 with the gyro's turn-on bias spread (sensing.gyro.initial_bias_std_rad_s)."""

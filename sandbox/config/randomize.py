@@ -23,7 +23,7 @@ PositiveRange = tuple[_Positive, _Positive]
 NonNegativeRange = tuple[_NonNegative, _NonNegative]
 
 
-class RandomizeConfig(Strict):
+class RandomizeConfig(Strict, frozen=True):
     payload_mass_kg: PositiveRange | None = None  # the plant's payload.mass_kg
     # Multiplies payload.inertia_kgm2 (all three axes by one factor, so the inertia stays physical).
     payload_inertia_scale: PositiveRange | None = None

@@ -25,12 +25,12 @@ from sandbox.core.conventions import STANDARD_GRAVITY
 from sandbox.core.errors import ConfigError
 
 
-class Rates(Strict):
+class Rates(Strict, frozen=True):
     physics_hz: Annotated[int, msgspec.Meta(ge=50, le=20000)] = 1000
     control_hz: Annotated[int, msgspec.Meta(ge=10, le=20000)] = 500
 
 
-class PayloadConfig(Strict):
+class PayloadConfig(Strict, frozen=True):
     """The plant's TRUE payload (the controller has its own reference model)."""
 
     urdf: str = "payload.urdf"
@@ -38,14 +38,14 @@ class PayloadConfig(Strict):
     inertia_kgm2: PositiveVec3 = (0.125, 0.125, 1.0 / 6.0)
 
 
-class QuadrotorsConfig(Strict):
+class QuadrotorsConfig(Strict, frozen=True):
     # With 2, the cables meet the payload on one line: the allocation (least squares) cannot make a
     # moment about that line, so rotation about it is left to the payload's pendulum stability.
     count: Annotated[int, msgspec.Meta(ge=2, le=32)] = 3
     urdf: str = "quadrotor.urdf"
 
 
-class CablesConfig(Strict):
+class CablesConfig(Strict, frozen=True):
     """Cable i joins the quadrotor i to the payload point rho_i (payload body frame).
 
     `length_m` is one value for all or one per quadrotor. Without `attachment_points_m` the points
@@ -69,7 +69,7 @@ class CablesConfig(Strict):
     on_break: Literal["continue", "stop"] = "continue"
 
 
-class PlantConfig(Strict):
+class PlantConfig(Strict, frozen=True):
     """`pybullet`: quadrotors, rod cables and payload. `payload_only`: the payload alone, driven
     directly by F_d and M_d (it isolates the first level; sandbox/plant/payload_only.py).
     `analytic`: Lee 2018's equations of motion on massless inextensible cables, integrated by the
@@ -82,7 +82,7 @@ class PlantConfig(Strict):
     gravity_mps2: NonNegativeFloat = STANDARD_GRAVITY
 
 
-class DivergenceConfig(Strict):
+class DivergenceConfig(Strict, frozen=True):
     """A run stops as diverged on NaN, on a payload position or attitude error beyond its bound, or
     on a quadrotor tilted past the angle."""
 
@@ -91,13 +91,13 @@ class DivergenceConfig(Strict):
     max_tilt_deg: Annotated[float, msgspec.Meta(gt=0, le=180)] = 90.0
 
 
-class DelayConfig(Strict):
+class DelayConfig(Strict, frozen=True):
     """Commands reach the actuators `steps` control steps after the controller computed them."""
 
     steps: Annotated[int, msgspec.Meta(ge=0, le=500)] = 0
 
 
-class LogConfig(Strict):
+class LogConfig(Strict, frozen=True):
     """What `log.npz` keeps (docs/reference/log-format.md). The metrics in metrics.json always see every
     control step, whatever is kept here.
 
@@ -109,7 +109,7 @@ class LogConfig(Strict):
     channels: Annotated[list[str], msgspec.Meta(min_length=1)] | None = None
 
 
-class Scenario(Strict):
+class Scenario(Strict, frozen=True):
     name: str = "unnamed"
     description: str = ""
     seed: Annotated[int, msgspec.Meta(ge=0)] = 0

@@ -22,7 +22,7 @@ from sandbox.config.types import Strict
 Rate = Annotated[int, msgspec.Meta(ge=1, le=20000)]
 
 
-class MocapConfig(Strict):
+class MocapConfig(Strict, frozen=True):
     """Motion capture of the payload's and every quadrotor's pose.
 
     A sample is taken every control_hz / rate_hz control steps (rate_hz must divide control_hz)
@@ -39,7 +39,7 @@ class MocapConfig(Strict):
     dropout_probability: Annotated[float, msgspec.Meta(ge=0, lt=1)] = 0.0
 
 
-class GyroConfig(Strict):
+class GyroConfig(Strict, frozen=True):
     """A rate gyroscope on every quadrotor, body frame: Omega_i + b_i + white noise, read every
     control_hz / rate_hz control steps (rate_hz must divide control_hz) and held in between.
 
@@ -54,7 +54,7 @@ class GyroConfig(Strict):
     initial_bias_std_rad_s: Annotated[float, msgspec.Meta(ge=0, le=1)] = 0.0087
 
 
-class AccelerometerConfig(Strict):
+class AccelerometerConfig(Strict, frozen=True):
     """An accelerometer beside each gyroscope (`model: mocap_imu`), read at the gyro's rate: the
     specific force f = R^T (a + g e3) + b_a + white noise, body frame, m/s^2, where a is the body's
     mean acceleration over the reading's period (what an accelerometer's anti-aliasing filter
@@ -69,7 +69,7 @@ class AccelerometerConfig(Strict):
     initial_bias_std_mps2: Annotated[float, msgspec.Meta(ge=0, le=10)] = 0.196
 
 
-class SensingConfig(Strict):
+class SensingConfig(Strict, frozen=True):
     # `mocap_imu`: motion capture, and an IMU (gyroscope and accelerometer) on every body, the payload
     # included; `mocap_gyro`: motion capture and a gyroscope on every quadrotor.
     model: Literal["ideal", "mocap_gyro", "mocap_imu"] = "ideal"

@@ -22,10 +22,14 @@ PositiveMeters = Annotated[float, msgspec.Meta(gt=0, le=1e6)]
 
 
 class _Schema(msgspec.Struct, frozen=True, kw_only=True, forbid_unknown_fields=True):
-    """frozen and forbid_unknown_fields are inherited; kw_only is not, so each subclass repeats it."""
+    """frozen and forbid_unknown_fields are inherited; kw_only is not, so each subclass repeats it.
+
+    Subclasses repeat frozen=True too: msgspec inherits it, but a type checker (mypy's
+    dataclass_transform) does not and would take the subclass for a mutable one.
+    """
 
 
-class AttitudeProfile(_Schema, kw_only=True):
+class AttitudeProfile(_Schema, kw_only=True, frozen=True):
     """R0d(t) = R_base expm(theta(t) n), theta = amplitude s(t) sin(2 pi (t - start) / period).
 
     A single fixed body axis n makes Omega0d = theta_dot n and Omega0d_dot = theta_ddot n exact,
@@ -46,15 +50,15 @@ class AttitudeProfile(_Schema, kw_only=True):
         msgspec.structs.force_setattr(self, "axis", tuple(c / norm for c in self.axis))
 
 
-class _Trajectory(_Schema, tag_field="type", kw_only=True):
+class _Trajectory(_Schema, tag_field="type", kw_only=True, frozen=True):
     attitude: AttitudeProfile = msgspec.field(default_factory=AttitudeProfile)
 
 
-class HoverConfig(_Trajectory, tag="hover", kw_only=True):
+class HoverConfig(_Trajectory, tag="hover", kw_only=True, frozen=True):
     position_m: Vec3 = (0.0, 0.0, 1.0)
 
 
-class MinJerkConfig(_Trajectory, tag="min_jerk", kw_only=True):
+class MinJerkConfig(_Trajectory, tag="min_jerk", kw_only=True, frozen=True):
     """Point to point in `duration_s`; holds `start_m` before and `goal_m` after."""
 
     start_m: Vec3
@@ -63,7 +67,7 @@ class MinJerkConfig(_Trajectory, tag="min_jerk", kw_only=True):
     duration_s: PositiveSeconds
 
 
-class CircleConfig(_Trajectory, tag="circle", kw_only=True):
+class CircleConfig(_Trajectory, tag="circle", kw_only=True, frozen=True):
     """Horizontal circle, counter-clockwise about e3, starting at center + [radius, 0, 0]."""
 
     center_m: Vec3
@@ -73,7 +77,7 @@ class CircleConfig(_Trajectory, tag="circle", kw_only=True):
     ramp_s: NonNegativeSeconds = 2.0  # angular rate rises smoothly from 0, see references
 
 
-class LissajousConfig(_Trajectory, tag="lissajous", kw_only=True):
+class LissajousConfig(_Trajectory, tag="lissajous", kw_only=True, frozen=True):
     """x_k = center_k + amplitude_k sin(frequency_ratio_k phase); [1, 2, 0] is a figure-eight."""
 
     center_m: Vec3

@@ -14,4 +14,8 @@ NonNegativeVec3 = tuple[NonNegativeFloat, NonNegativeFloat, NonNegativeFloat]
 
 
 class Strict(msgspec.Struct, forbid_unknown_fields=True, kw_only=True, frozen=True):
-    """Base of every scenario section: unknown keys are errors, fields are named in YAML."""
+    """Base of every scenario section: unknown keys are errors, fields are named in YAML.
+
+    Subclasses repeat frozen=True: msgspec inherits it, but a type checker (mypy's
+    dataclass_transform) does not and would take the subclass for a mutable one.
+    """

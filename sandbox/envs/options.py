@@ -14,7 +14,7 @@ from sandbox.config.types import NonNegativeFloat, PositiveFloat, Strict
 Finite = Annotated[float, msgspec.Meta(ge=-1e9, le=1e9)]  # refuses .inf and NaN with the option's name
 
 
-class RewardWeights(Strict):
+class RewardWeights(Strict, frozen=True):
     """Per control step: alive - (position |e_x|^2 + attitude theta^2 + effort mean(a^2) + tension c_T),
     at least `floor`; the step that ends the run by divergence or a stop gets `termination` instead."""
 
@@ -28,7 +28,7 @@ class RewardWeights(Strict):
     termination: Finite = 0.0
 
 
-class EnvOptions(Strict):
+class EnvOptions(Strict, frozen=True):
     action: Literal["residual", "wrench", "rotors"] = "residual"
     observation: Literal["flat", "dict"] = "flat"
     tensions: bool = False  # add the true cable tensions (n,) to the observation
