@@ -10,6 +10,7 @@ in `sandbox.core.state.state_layout(n)`. `IdealEstimator` returns the truth (sen
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -35,17 +36,21 @@ class IdealEstimator:
 
 
 def filter_params(est: EstimationConfig, sensing: SensingConfig, control_hz: int,
-                  gravity_mps2: float = STANDARD_GRAVITY, quad_mass: tuple = (), rest_thrust: tuple = ()) -> FilterParams:
+                  gravity_mps2: float = STANDARD_GRAVITY, quad_mass: Sequence[float] | np.ndarray = (),
+                  rest_thrust: Sequence[float] | np.ndarray = ()) -> FilterParams:
     t = est.translation
-    cv = isinstance(t, ConstantVelocityModel)
+    if isinstance(t, ConstantVelocityModel):
+        order, payload_psd, quadrotor_psd = 2, t.payload_acceleration_psd_m2_s3, t.quadrotor_acceleration_psd_m2_s3
+    else:
+        order, payload_psd, quadrotor_psd = 3, t.payload_jerk_psd_m2_s5, t.quadrotor_jerk_psd_m2_s5
     m, g, a = sensing.mocap, sensing.gyro, sensing.accelerometer
     imu = sensing.model == "mocap_imu"
     return FilterParams(
         control_hz=control_hz,
         lag_steps=int(round(m.latency_s * control_hz)),
-        translation_order=2 if cv else 3,
-        payload_psd=t.payload_acceleration_psd_m2_s3 if cv else t.payload_jerk_psd_m2_s5,
-        quadrotor_psd=t.quadrotor_acceleration_psd_m2_s3 if cv else t.quadrotor_jerk_psd_m2_s5,
+        translation_order=order,
+        payload_psd=payload_psd,
+        quadrotor_psd=quadrotor_psd,
         payload_angular_psd=est.payload_angular_acceleration_psd_rad2_s3,
         position_noise_m=m.position_noise_m,
         angle_noise_rad=math.radians(m.angle_noise_deg),
@@ -71,7 +76,8 @@ def filter_params(est: EstimationConfig, sensing: SensingConfig, control_hz: int
 
 def build_estimator(est: EstimationConfig, sensing: SensingConfig, layout: Layout, control_hz: int,
                     rho: np.ndarray, initial_state: np.ndarray, gravity_mps2: float = STANDARD_GRAVITY,
-                    quad_mass: tuple = (), rest_thrust: tuple = ()) -> IdealEstimator | KinematicFilter | None:
+                    quad_mass: Sequence[float] | np.ndarray = (), rest_thrust: Sequence[float] | np.ndarray = ()
+                    ) -> IdealEstimator | KinematicFilter | None:
     """None when there are no sensors (sensing.model: ideal): the controller reads the truth.
 
     rho: (n, 3) attachment points in the payload frame (the controller's model); initial_state: the

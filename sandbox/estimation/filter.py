@@ -173,7 +173,10 @@ class KinematicFilter:
             raise ValueError(f"motion-capture sample stamped {mocap.stamp} s arrived at {m.t} s; the filter "
                              f"expects a latency of {self.lag} control steps")
         out = np.empty(self.layout.size)
-        accel = m.accel.force if self.p.imu else _NO_ACCEL
+        accel = _NO_ACCEL
+        if self.p.imu:
+            assert m.accel is not None  # sensing mocap_imu measures the accelerometer every step
+            accel = m.accel.force
         _step(m.k, mocap.fresh, mocap.position, mocap.rotation, mocap.valid, m.gyro.rate, accel, self.workspace,
               self.dims, out)
         if self.tension is not None:

@@ -203,15 +203,15 @@ class CableStatus:
             # third column of the rotation matrix of (x, y, z, w): the body's z axis in the world
             tension = f[0] * 2.0 * (x * z + w * y) + f[1] * 2.0 * (y * z - w * x) + f[2] * (1.0 - 2.0 * (x * x + y * y))
             if tension > self.limits[i]:
-                self._break(i, t, tension)
+                self._break(i, t, tension, self.limits[i])
 
-    def _break(self, i: int, t: float, tension: float) -> None:
+    def _break(self, i: int, t: float, tension: float, limit: float) -> None:
         for j in (self.payload_joints[i], self.quad_joints[i]):
             pb.removeConstraint(j, physicsClientId=self.client)
         self._intact.remove(i)
         self.broken[i] = 1.0
         self.taut[i] = 0.0
-        self.events.append({"t_s": t, "cable": i, "tension_N": tension, "max_tension_N": self.limits[i]})
+        self.events.append({"t_s": t, "cable": i, "tension_N": tension, "max_tension_N": limit})
 
     def update_taut(self, stretches: np.ndarray) -> None:
         """Slack model: hysteresis on the stretch (distance - l_i) read at this control step."""

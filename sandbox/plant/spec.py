@@ -3,6 +3,7 @@ so the analytic plant does not import it)."""
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -26,7 +27,7 @@ class PlantSpec:
     gravity: float
     cable_model: str = "rod"  # "rod" | "slack" (cables.model)
     # Breaking tension per cable, N: n floats (one value is used for all), or None: unbreakable.
-    max_tension: tuple[float, ...] | float | None = None
+    max_tension: Sequence[float] | float | None = None
     # cables.on_break, for the record: the runner acts on it (it reads the scenario's value).
     on_break: str = "continue"
 

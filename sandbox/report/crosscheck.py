@@ -69,6 +69,7 @@ def open_loop(scenario, duration_s: float = 1.0, overrides: dict | None = None) 
             runner.run()
         finally:
             a.plant.close()
+        assert runner.log is not None  # a Runner logs unless told not to
         ch = runner.log.channels()
         x0[name], R0[name] = ch["x0"], ch["R0"]
     k = min(len(v) for v in x0.values())
@@ -91,6 +92,7 @@ def closed_loop(scenario, duration_s: float | None = None, overrides: dict | Non
             result = runner.run()
         finally:
             runner.a.plant.close()
+        assert runner.log is not None  # a Runner logs unless told not to
         logs[name] = runner.log.channels()
         statuses[name] = {"status": result.status.value, "reason": result.reason, "t_end": result.t_end,
                           "pos_rms_m": result.metrics.get("pos_rms_m"), "att_rms_deg": result.metrics.get("att_rms_deg"),

@@ -32,8 +32,9 @@ def payload_box_size(scenario) -> tuple[float, float, float]:
     try:
         text = resolve_urdf(scenario.payload.urdf, "payload.urdf").read_text()
         m = re.search(r'<box\s+size="([^"]+)"', text)
-        if m:
-            return tuple(float(v) for v in m.group(1).split())
+        if m:  # three sizes, or the fallback below (a malformed size is a display detail too)
+            sx, sy, sz = (float(v) for v in m.group(1).split())
+            return (sx, sy, sz)
     except Exception:  # a display detail: never stop a picture for it
         pass
     return (1.0, 1.0, 0.2)

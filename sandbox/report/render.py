@@ -21,6 +21,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING, cast
 
 import numpy as np
 
@@ -28,6 +29,9 @@ from sandbox.core.errors import ConfigError
 from sandbox.run.log import read_log
 from sandbox.report import geometry as geo
 from sandbox.report.export import require_run_dir
+
+if TYPE_CHECKING:  # mplot3d ships no type information: its axes are Any to mypy
+    from mpl_toolkits.mplot3d import Axes3D
 
 FORMATS = (".mp4", ".gif")
 VIEW_ELEV_DEG, VIEW_AZIM_DEG = 22.0, -58.0
@@ -115,7 +119,8 @@ class FrameDrawer:
         self.size = (spec.height, spec.width)
         self.fig = Figure(figsize=(FIGURE_WIDTH_IN, spec.height / dpi), dpi=dpi)
         self.canvas = FigureCanvasAgg(self.fig)
-        ax = self.ax = self.fig.add_axes((0.0, 0.0, 1.0, 1.0), projection="3d")
+        # add_axes is typed as returning a 2-D Axes; with projection="3d" it is an Axes3D (untyped).
+        ax = self.ax = cast("Axes3D", self.fig.add_axes((0.0, 0.0, 1.0, 1.0), projection="3d"))
         ax.set_proj_type("persp", focal_length=1.0)
         ax.view_init(elev=VIEW_ELEV_DEG, azim=VIEW_AZIM_DEG)
         ax.set_box_aspect((1.0, 1.0, 1.0), zoom=ZOOM)

@@ -18,7 +18,7 @@ threads at once (the CLI, the tests, a web app).
 from __future__ import annotations
 
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any, Literal
 
 from sandbox.core.errors import ConfigError
 
@@ -36,11 +36,13 @@ TITLE = 10
 LEGEND_IN = 2.1  # width of the legend column right of the axes, inches
 LEFT_IN, RIGHT_PAD_IN, BOTTOM_IN, TOP_IN = 0.85, 0.15, 0.55, 0.5
 
-APPLIED = {"ls": "-", "lw": 1.4}
-COMMANDED = {"ls": "--", "lw": 0.9}
-TRUE = {"color": "k", "ls": "-", "lw": 1.1}
-BOUND = {"color": "0.45", "ls": ":", "lw": 1.3}
-REFERENCE = {"color": "k", "ls": "--", "lw": 0.9}
+# Line keyword arguments, splatted into matplotlib calls whose parameters each have their own type.
+LineStyle = dict[str, Any]
+APPLIED: LineStyle = {"ls": "-", "lw": 1.4}
+COMMANDED: LineStyle = {"ls": "--", "lw": 0.9}
+TRUE: LineStyle = {"color": "k", "ls": "-", "lw": 1.1}
+BOUND: LineStyle = {"color": "0.45", "ls": ":", "lw": 1.3}
+REFERENCE: LineStyle = {"color": "k", "ls": "--", "lw": 0.9}
 CONTROLLER_COLORS = {"baseline": "tab:blue", "adaptive_neuro": "tab:red"}  # the same in every command
 AXIS_NAMES = ("x", "y", "z")  # the [1], [2], [3] of the paper's per-axis estimates
 
@@ -56,7 +58,8 @@ def parse_formats(text: str | None) -> tuple[str, ...]:
     return formats
 
 
-def figure(width_in: float, rows: int, row_height_in: float, title: str, cols: int = 1, sharex: bool = True,
+def figure(width_in: float, rows: int, row_height_in: float, title: str, cols: int = 1,
+           sharex: bool | Literal["none", "all", "row", "col"] = True,
            legend: bool = True, hspace_in: float = 0.25, wspace_in: float = 0.0,
            bottom_in: float = BOTTOM_IN) -> tuple[Figure, list[list]]:
     """A figure of rows x cols axes with fixed margins in inches and, when `legend`, a column of

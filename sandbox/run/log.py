@@ -66,7 +66,7 @@ class RunLog:
             raise KeyError(f"unknown log channels {unknown}; allowed: {', '.join(self._group_of)}")
         # The stored columns: every selected channel, in row order, so a stored chunk is a column subset.
         self._stored_fields: list[tuple[str, tuple[int, ...]]] = []
-        cols = []
+        cols: list[int] = []
         for g, lay in self.layouts.items():
             base = self._columns[g].start
             for name, shape in lay.fields:
@@ -136,6 +136,7 @@ class RunLog:
             self._memory += stored.shape[0]
 
     def _spill_file(self, name: str) -> Path:
+        assert self._spill is not None  # asked for only once the log spilled
         return self._spill / f"{name}.f64"
 
     def _open_spill(self) -> None:

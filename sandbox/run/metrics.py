@@ -144,6 +144,7 @@ class MetricsAccumulator:
         return ordered
 
     def slack(self) -> dict:
+        assert self._events is not None and self._slack_steps is not None  # after a first add_slack
         dt = self._times[1] - self._times[0] if len(self._times) > 1 else 0.0
         time_s = self._slack_steps * dt
         return {"slack_events": int(self._events.sum()), "slack_time_s": float(time_s.sum()),

@@ -93,6 +93,7 @@ def replay_events(run_dir: str | Path, progress=None) -> Replay:
                     progress(runner.k, last_step + 1)
     finally:
         runner.a.plant.close()
+    assert runner.log is not None  # make_runner logs
     replayed = runner.log.channels()
     # The saved rows start at log_start_s: find that row in the replay (the same window, when kept).
     first = np.flatnonzero(replayed["t"] == saved["t"][0])

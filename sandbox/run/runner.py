@@ -100,12 +100,13 @@ class Runner:
         every = log_every(s)
         keep = int(log_keep_s * s.rates.control_hz / every) if log_keep_s else None
         self.metrics = MetricsAccumulator()  # sees every control step, whatever the log keeps
-        self.log = None
+        self.log: RunLog | None = None
         if log:
             select = None if s.log.channels is None else ["t"] + [c for c in s.log.channels if c != "t"]
+            run_log: RunLog  # read by `observe` only after the log exists
             try:  # the log shows every full chunk to the metrics before it decimates or selects
-                self.log = RunLog(self.layouts, keep=keep, select=select, every=every,
-                                  observe=lambda rows: self.metrics.add(self.log.full_layout.unpack(rows)))
+                self.log = run_log = RunLog(self.layouts, keep=keep, select=select, every=every,
+                                            observe=lambda rows: self.metrics.add(run_log.full_layout.unpack(rows)))
             except KeyError as exc:
                 raise ConfigError("log.channels", exc.args[0]) from None
         self.timings = Timings()
@@ -139,8 +140,8 @@ class Runner:
                  self._mass, self.dist_row, plant.taut, plant.broken]
         if sensors is not None:
             parts.append(self._seen_row)
-        self._rotor_rows = None
-        if rotors:
+        self._rotor_rows: tuple[np.ndarray, np.ndarray] | None = None
+        if actuator.rotor_speeds is not None:  # `rotors`
             self._rotor_rows = (np.zeros(4 * n), np.zeros(3 * n))  # the limit flags and reductions as floats
             parts += [actuator.rotor_speeds.reshape(-1), *self._rotor_rows]
         if aero is not None:
@@ -187,7 +188,11 @@ class Runner:
         if self._observed_at != self.k:
             a = self.a
             truth = a.plant.read()
-            self._seen = a.estimator.estimate(truth, a.sensors.measure(self.k, truth)) if self._measure else truth
+            if self._measure:
+                assert a.estimator is not None and a.sensors is not None  # the assembly builds both or neither
+                self._seen = a.estimator.estimate(truth, a.sensors.measure(self.k, truth))
+            else:
+                self._seen = truth
             self._observed_at = self.k
         return self._seen
 
@@ -235,6 +240,7 @@ class Runner:
                 self._seen_row[:] = self._seen
             if self._rotor_rows is not None:
                 act = self.a.actuator
+                assert act.rotor_limit is not None  # rotors: limit flags too
                 self._rotor_rows[0][:] = act.rotor_limit.reshape(-1)
                 self._rotor_rows[1][:] = act.reduced.reshape(-1)
             write_row(log.table, log.slot(), self.t, self._log_parts)
