@@ -42,7 +42,8 @@ class AnalyticPlant:
         self.layout = state_layout(n)
         self.truth = np.zeros(state_size(n))
         # Taut, unbreakable cables (the scenario loader refuses slack or breaking cables here).
-        self.taut, self.broken, self.events = np.ones(n), np.zeros(n), []
+        self.taut, self.broken = np.ones(n), np.zeros(n)
+        self.events: list[dict] = []
         self._step = INTEGRATORS[integrator]
         self.g = spec.gravity
         self.length = np.asarray(spec.cable_length, dtype=float)
@@ -73,7 +74,7 @@ class AnalyticPlant:
         self._payload_force_b = np.zeros(3)
         self._payload_moment_in = np.zeros(3)
         self._hold_payload_moment()  # and the Inputs the dynamics read
-        self._table = None
+        self._table: np.ndarray | None = None
         self.rest_thrust = self._quad_force_b[:, 2].copy()
 
     # ----------------------------------------------------------------- the payload as a composite body

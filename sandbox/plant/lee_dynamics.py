@@ -98,7 +98,10 @@ def dynamics(v: list, md: Model, inp: Inputs) -> tuple[list, list, list]:
                 row[b] += mG * G[b]
         cables.append((G, k, u, c))
     x0, x1, x2, e0, e1, e2 = _cholesky_solve(A, rhs)  # x_c'' and Omega0'
-    q_dot, omega_dot, tension, accel = [], [], [], []
+    q_dot: list[float] = []
+    omega_dot: list[float] = []
+    tension: list[float] = []
+    accel: list[tuple[float, float, float]] = []
     for i, (G, k, u, c) in enumerate(cables):
         q0, q1, q2 = G[0], G[1], G[2]
         o0, o1, o2 = v[wo + 3 * i: wo + 3 * i + 3]
@@ -106,13 +109,13 @@ def dynamics(v: list, md: Model, inp: Inputs) -> tuple[list, list, list]:
         m, l = md.mass[i], md.length[i]
         tension.append(m * (q0 * x0 + q1 * x1 + q2 * x2 + G[3] * e0 + G[4] * e1 + G[5] * e2) + k)
         t0, t1, t2 = (e1 * p2 - e2 * p1) + c[0], (e2 * p0 - e0 * p2) + c[1], (e0 * p1 - e1 * p0) + c[2]
-        a = (x0 + (r00 * t0 + r01 * t1 + r02 * t2), x1 + (r10 * t0 + r11 * t1 + r12 * t2),
-             x2 + (r20 * t0 + r21 * t1 + r22 * t2) + g)  # a_i (Eq. 2)
-        accel.append(a)
-        z0, z1, z2 = a[0] - u[0] / m, a[1] - u[1] / m, a[2] - u[2] / m
+        a_i = (x0 + (r00 * t0 + r01 * t1 + r02 * t2), x1 + (r10 * t0 + r11 * t1 + r12 * t2),
+               x2 + (r20 * t0 + r21 * t1 + r22 * t2) + g)  # a_i (Eq. 2)
+        accel.append(a_i)
+        z0, z1, z2 = a_i[0] - u[0] / m, a_i[1] - u[1] / m, a_i[2] - u[2] / m
         omega_dot += ((q1 * z2 - q2 * z1) / l, (q2 * z0 - q0 * z2) / l, (q0 * z1 - q1 * z0) / l)  # Eq. 1
         q_dot += (o1 * q2 - o2 * q1, o2 * q0 - o0 * q2, o0 * q1 - o1 * q0)  # q_i' = omega_i x q_i
-    R_dot = []
+    R_dot: list[float] = []
     for body in range(n + 1):  # R' = R [Omega]x: row k of it is r_k x Omega
         W0, W1, W2 = v[Oo + 3 * body: Oo + 3 * body + 3]
         for k in range(Ro + 9 * body, Ro + 9 * body + 9, 3):

@@ -37,7 +37,8 @@ class PayloadOnlyPlant:
         self.layout = state_layout(n)
         self.truth = np.zeros(state_size(n))
         self._q_body = initial.q @ initial.R0  # rows R0^T q_i: fixed in the payload frame
-        self.taut, self.broken, self.events = np.ones(n), np.zeros(n), []
+        self.taut, self.broken = np.ones(n), np.zeros(n)
+        self.events: list[dict] = []  # cables never break here
         self.rest_thrust = np.zeros(n)
         with quiet_native_stdout():
             self.client = pb.connect(pb.DIRECT)
@@ -47,7 +48,8 @@ class PayloadOnlyPlant:
             self.payload = pb.loadURDF(spec.payload_urdf, list(initial.x0), list(quat_xyzw_from_matrix(initial.R0)),
                                        flags=pb.URDF_USE_INERTIA_FROM_FILE, physicsClientId=self.client)
         pb.changeDynamics(self.payload, -1, linearDamping=0.0, angularDamping=0.0, physicsClientId=self.client)
-        self.payload_mass = self.payload_inertia = None
+        self.payload_mass: float  # both set here, from the spec (given the inertia, it reads neither)
+        self.payload_inertia: np.ndarray
         self.set_payload_mass(spec.payload_mass, spec.payload_inertia)
         self._held = (ORIGIN, ORIGIN)
         self._tension = np.asarray(initial.tension, dtype=float).copy()

@@ -62,7 +62,8 @@ class PyBulletPlant:
         flags = pb.URDF_USE_INERTIA_FROM_FILE
         self.payload = pb.loadURDF(s.payload_urdf, list(init.x0), list(quat_xyzw_from_matrix(init.R0)), flags=flags,
                                    physicsClientId=c)
-        self.payload_mass = self.payload_inertia = None
+        self.payload_mass: float  # both set here, from the spec (given the inertia, it reads neither)
+        self.payload_inertia: np.ndarray
         self.set_payload_mass(s.payload_mass, s.payload_inertia)
         attach = init.x0 + self.spec.rho @ init.R0.T  # C_i in the world
         quad_pos = attach - self.spec.cable_length[:, None] * init.q  # x_i = x0 + R0 rho_i - l_i q_i
@@ -90,7 +91,7 @@ class PyBulletPlant:
         self._length = np.ascontiguousarray(self.spec.cable_length, dtype=float)
         self._raw = np.zeros(BODY_FIELDS * (self.n + 1) + 3 * self.n)
         self._held: list = []
-        self._table = None
+        self._table: list[list] | None = None
         self.rest_thrust = self._rest_thrust(init)
         self._prime_constraint_forces(init)
         self._cables_active = self._status.active

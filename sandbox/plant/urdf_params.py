@@ -42,9 +42,10 @@ def resolve_urdf(name: str, field: str = "urdf") -> Path:
 
 
 def _required(element: ET.Element | None, attribute: str, where: str) -> str:
-    if element is None or element.get(attribute) is None:
+    value = None if element is None else element.get(attribute)
+    if value is None:
         raise ConfigError(where, f"missing attribute '{attribute}'")
-    return element.get(attribute)
+    return value
 
 
 def _floats(text: str) -> np.ndarray:
@@ -59,7 +60,7 @@ def read_rigid_body(path: Path, link: str = "base") -> RigidBodyParams:
     inertial = link_el.find("inertial")
     where = f"{path.name}: link '{link}' inertial"
     mass = float(_required(inertial.find("mass") if inertial is not None else None, "value", where))
-    inertia = inertial.find("inertia")
+    inertia = inertial.find("inertia") if inertial is not None else None  # (no inertial: the mass raised)
     for off_diagonal in ("ixy", "ixz", "iyz"):
         if abs(float(_required(inertia, off_diagonal, where))) > 0.0:
             raise ConfigError(where, "only diagonal inertia (principal body axes) is supported")
