@@ -51,7 +51,8 @@ class WrenchActuator:
 
     def limits(self) -> tuple[float, float, tuple[float, float, float]]:
         """(thrust_min, thrust_max, moment_max per body axis): what the controller may plan for."""
-        return self.thrust_min, self.thrust_max, tuple(float(m) for m in self.moment_max)
+        mx, my, mz = (float(m) for m in self.moment_max)  # (3,): read_quadrotor checks it
+        return self.thrust_min, self.thrust_max, (mx, my, mz)
 
     def step(self, thrust, moment) -> np.ndarray:
         wrench_step(np.asarray(thrust, dtype=float), np.asarray(moment, dtype=float), *self._args)

@@ -100,10 +100,12 @@ class WindField:
         self.speed = float(turbulence.advection_speed_mps or norm)
         self.scales = self.intensities = np.zeros(3)
         self.lines = np.zeros((3, 3, 0))
+        w20_built = 0.0  # without turbulence
         if turbulence.active:
             w20 = turbulence.wind_speed_20ft_mps
             if w20 is None:
                 w20 = dryden.W20_MPS[turbulence.intensity]
+            w20_built = float(w20)
             self.scales, self.intensities = dryden.scales_and_intensities(turbulence.altitude_m, w20)
             # A body at rest sees the spatial frequency Omega at the temporal one U Omega / 2 pi.
             omega_max = 2.0 * math.pi * max_frequency_hz / self.speed
@@ -115,7 +117,7 @@ class WindField:
         # The live doors below rescale from these: the field as built, and its W20 (0 without turbulence).
         self._direction = self.mean / np.linalg.norm(self.mean) if np.any(self.mean) else self.axes[0].copy()
         self._amplitudes = self.lines[:, 1, :].copy()
-        self.w20_built = float(w20) if turbulence.active else 0.0
+        self.w20_built = w20_built
         self.w20 = self.w20_built
         self._times = np.zeros(0)
 

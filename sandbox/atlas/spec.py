@@ -19,7 +19,7 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Annotated, Any, Literal
+from typing import TYPE_CHECKING, Annotated, Any, Literal
 
 import msgspec
 import numpy as np
@@ -29,7 +29,10 @@ from sandbox.config.load import convert, read_yaml_mapping
 from sandbox.core.errors import ConfigError
 from sandbox.sweep.spec import Sweep, load_sweep, resolve_base
 
-ControllerName = Literal[tuple(BUILTIN)]  # type: ignore[valid-type]
+if TYPE_CHECKING:  # a Literal built at run time is no type to a checker: to it, a name is a str
+    ControllerName = str
+else:  # msgspec validates against the registry's built-in names
+    ControllerName = Literal[tuple(BUILTIN)]
 Count = Annotated[int, msgspec.Meta(ge=1, le=10000)]
 Seed = Annotated[int, msgspec.Meta(ge=0)]
 OWN_FIELDS = {"seed": "seeds", "controller.name": "controllers"}  # swept by the atlas itself
@@ -114,6 +117,7 @@ def _axis(axis: AtlasAxis, where: str) -> AxisInfo:
             raise ConfigError(f"{where}.logspace", f"first and last must be > 0; got [{first}, {last}]")
         values = np.geomspace(first, last, count).tolist()
     else:
+        assert axis.values is not None  # the one given
         values = list(axis.values)
     if len({repr(v) for v in values}) != len(values):
         raise ConfigError(f"{where}.{given[0]}", f"the values must differ from each other; got {values}")
@@ -131,7 +135,7 @@ def load_atlas(source: str | Path | dict) -> Atlas:
     """An atlas file path or mapping -> Atlas; every generated scenario is validated before returning."""
     atlas_dir = None if isinstance(source, dict) else Path(source).resolve().parent
     spec = convert(read_yaml_mapping(source, "atlas"), AtlasFile)
-    axes = tuple(_axis(a, f"axes[{i}]") for i, a in enumerate(spec.axes))
+    axes = (_axis(spec.axes[0], "axes[0]"), _axis(spec.axes[1], "axes[1]"))  # two: the schema says so
     if axes[0].field == axes[1].field:
         raise ConfigError("axes[1].field", f"'{axes[1].field}' is already axes[0]")
     for i, axis in enumerate(axes):

@@ -99,7 +99,8 @@ def _is_struct(typ: Any) -> bool:
 
 def _resolve(root: type, data: Any, path: list) -> tuple[Any, Any]:
     """Walk the type and the data together along the error path; the type is None where it is lost."""
-    typ, value = root, data
+    typ: Any = root  # a type, an Annotated or a Union on the way, or None once lost
+    value = data
     for step in path:
         typ = _pick_member(typ, value)
         if isinstance(step, str):

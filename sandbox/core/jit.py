@@ -39,6 +39,7 @@ def source_hash() -> str:
 
 
 if not os.environ.get("NUMBA_CACHE_DIR"):
-    numba.config.CACHE_DIR = str(PACKAGE.parent / ".numba_cache" / source_hash())
+    # numba.config fills its settings in as module globals at import: mypy sees no CACHE_DIR.
+    numba.config.CACHE_DIR = str(PACKAGE.parent / ".numba_cache" / source_hash())  # type: ignore[attr-defined]
 
 jit = njit(cache=True)

@@ -38,7 +38,8 @@ class Tunable:
     slider: tuple[float, float] | None = None  # the range a GUI offers; None: [low, high]
     absent: str = "not used by this controller"  # why, when it does not apply
     getter: Callable[[], float] = field(default=lambda: 0.0, repr=False, compare=False)
-    setter: Callable[[float], None] = field(default=lambda v: None, repr=False, compare=False)
+    setter: Callable[[float], object] = field(  # what it returns is ignored
+        default=lambda v: None, repr=False, compare=False)
 
     def allowed(self) -> str:
         unit = f" {self.unit}" if self.unit else ""

@@ -55,7 +55,7 @@ class TeamPDController:
         self.reset()
 
     def reset(self) -> None:
-        self.q0 = None  # the cable directions to hold, read at the first step
+        self.q0: np.ndarray | None = None  # the cable directions to hold, read at the first step
 
     def update(self, t: float, state: np.ndarray, ref: np.ndarray) -> Command:
         m, g, k = self.model.quad_mass[:, None], self.model.gravity, self.gains

@@ -21,7 +21,7 @@ bit-identical values (the runner samples blocks of times at once).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Callable
+from typing import Any, Callable
 
 import numpy as np
 
@@ -176,7 +176,8 @@ def _lissajous(cfg: LissajousConfig):
     return translation
 
 
-_TRANSLATIONS = {HoverConfig: _hover, MinJerkConfig: _min_jerk, CircleConfig: _circle, LissajousConfig: _lissajous}
+# Each builder takes its own config type (the key): Any here, since a dict cannot pair them.
+_TRANSLATIONS: dict[type, Callable[[Any], Callable[[np.ndarray], Arrays]]] = {HoverConfig: _hover, MinJerkConfig: _min_jerk, CircleConfig: _circle, LissajousConfig: _lissajous}
 
 
 # --- attitude --------------------------------------------------------------------------------------

@@ -98,6 +98,7 @@ def axis_values(axis: Axis, where: str) -> list:
         if not values:
             raise ConfigError(f"{where}.range", f"range({', '.join(map(str, axis.range))}) is empty")
         return values
+    assert axis.uniform is not None  # the one given: not values, not range
     lo, hi = axis.uniform
     if not lo < hi:
         raise ConfigError(f"{where}.uniform", f"needs lo < hi; got [{lo}, {hi}]")
