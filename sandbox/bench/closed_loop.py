@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -176,7 +177,7 @@ def realistic_comparison(duration: float = 10.0, chunk: int = CHUNK_STEPS, echo=
                     if runner.k >= runner.total_steps or not runner.step():
                         break
                 wall[name] += clock() - start
-    out = {}
+    out: dict[str, dict[str, Any]] = {}
     for name, runner in runners.items():
         runner.a.plant.close()
         steps = max(runner.k, 1)

@@ -58,6 +58,7 @@ def _vector_rate(workers: int, steps: int, duration: float) -> float:
     vec = gym.vector.AsyncVectorEnv([partial(_make, duration)] * workers)
     try:
         vec.reset(seed=list(range(workers)))
+        assert vec.action_space.shape is not None  # a Box: the quadrotors' commands
         zero = np.zeros(vec.action_space.shape, dtype=np.float32)
         vec.step(zero)  # the workers' first step (page faults, caches) outside the window
         start = time.perf_counter()

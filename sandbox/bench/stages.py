@@ -71,6 +71,7 @@ def main(argv=None) -> None:
              {"mean_mps": [3, 1, 0], "turbulence": {"intensity": "light"}})):
         s = load_scenario({"aerodynamics": {"enabled": True, **aero}, "wind": wind})
         model = build_aerodynamics(s.aerodynamics, s.wind, seed=0, n=n, control_hz=500, hubs=hubs, k_f=5.57e-6)
+        assert model is not None  # aerodynamics.enabled
         clock = iter(range(10 ** 9))
         rows.append((label, best_us(lambda: model.step(next(clock) * 2e-3, x0, v0, R0, x, v, R, Omega, thrust,
                                                         speeds), args.calls)))

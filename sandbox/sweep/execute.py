@@ -6,15 +6,20 @@ from __future__ import annotations
 import json
 import os
 import shutil
+from collections.abc import Iterator
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from multiprocessing import get_context
 from pathlib import Path
+from typing import Any
 
 from sandbox.core.errors import ConfigError
 from sandbox.sweep.results import ResultsTable, make_row, read_run_ids
 from sandbox.sweep.spec import Sweep
 from sandbox.sweep.worker import run_one
 
+
+# (task, its finished future): a concurrent.futures or a dask.distributed one, each with .result().
+Finished = Iterator[tuple[dict, Any]]
 
 RUN_INPUTS = ("base", "duration_s", "set", "tied", "runs")  # what --resume must find unchanged in DIR/manifest.json
 
@@ -56,7 +61,7 @@ def _task(sweep: Sweep, run, out: Path) -> dict:
             "out": str((out / "runs" / run.run_id).resolve())}
 
 
-def _local(tasks: list[dict], workers: int, run_fn):
+def _local(tasks: list[dict], workers: int, run_fn) -> Finished:
     pool = ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn"), max_tasks_per_child=1)
     try:
         futures = {pool.submit(run_fn, t): t for t in tasks}
@@ -68,7 +73,7 @@ def _local(tasks: list[dict], workers: int, run_fn):
     pool.shutdown()
 
 
-def _dask(tasks: list[dict], scheduler: str, run_fn):
+def _dask(tasks: list[dict], scheduler: str, run_fn) -> Finished:
     from dask.distributed import Client, as_completed as dask_completed
 
     with Client(scheduler) as client:
@@ -96,6 +101,7 @@ def run_sweep(sweep: Sweep, out: str | Path, workers: int | None = None, resume:
 
     bar = tqdm(total=len(tasks), desc=f"sweep {sweep.name}", unit="run", disable=None if progress else True,
                dynamic_ncols=True)
+    stream: Finished
     try:
         if not tasks:
             stream = iter(())
