@@ -24,6 +24,7 @@ import numpy as np
 
 from sandbox.run.assembly import assemble, attachment_points
 from sandbox.config.load import find_scenario, load_scenario, read_yaml_mapping
+from sandbox.control.geometric import GeometricController
 from sandbox.control.registry import is_builtin
 from sandbox.core.conventions import STANDARD_GRAVITY
 from sandbox.envs.options import EnvOptions, parse_options
@@ -122,9 +123,10 @@ class CableTransportEnv(gym.Env):
                 raise ConfigError("controller.name", f"'{s.controller.name}' takes no residual wrench; the "
                                   "residual action needs a geometric controller (baseline, adaptive_neuro)")
         else:
-            a.controller = ActionCommand(self.n, speeds=mode == "rotors")
+            a.controller = command = ActionCommand(self.n, speeds=mode == "rotors")
             if mode == "rotors":
-                a.actuator = SpeedDrivenRotors(a.actuator, a.controller.speeds)
+                assert command.speeds is not None  # speeds=True
+                a.actuator = SpeedDrivenRotors(a.actuator, command.speeds)
         return a, drawn
 
     # ------------------------------------------------------------------ gymnasium API
@@ -227,15 +229,25 @@ class CableTransportEnv(gym.Env):
         w = self.options.reward
         self._weights = np.array([w.position, w.attitude, w.effort, w.tension])
 
+    @property
+    def _run(self) -> Runner:
+        """The episode's runner: reset() builds it, close() drops it."""
+        if self.runner is None:
+            raise RuntimeError("no episode: call reset() first")
+        return self.runner
+
     def _act(self, a: np.ndarray) -> None:
         mode = self.options.action
+        controller = self._run.a.controller
         if mode == "residual":
-            np.multiply(a, self.residual_scale, out=self.runner.a.controller.wrench_offset)
+            assert isinstance(controller, GeometricController)  # _assemble accepts only the built-in ones
+            np.multiply(a, self.residual_scale, out=controller.wrench_offset)
         elif mode == "wrench":
             self._cmd_thrust[:] = self._thrust_mid + self._thrust_half * a[:, 0]
             self._cmd_moment[:] = self._moment_max * a[:, 1:]
         else:
-            speeds = self.runner.a.controller.speeds
+            assert isinstance(controller, ActionCommand) and controller.speeds is not None  # _assemble's
+            speeds = controller.speeds
             speeds[:] = self._speed_mid + self._speed_half * a
             wrench = (speeds * speeds) @ self._A.T  # the steady wrench of these speeds, logged as the command
             self._cmd_thrust[:] = wrench[:, 0]
@@ -255,10 +267,10 @@ class CableTransportEnv(gym.Env):
 
     def _reference(self, k: int) -> np.ndarray:
         """The reference row of step k: the runner's own schedule (the same samples)."""
-        return self.runner.schedule.reference(k)
+        return self._run.schedule.reference(k)
 
     def _observe(self):
-        runner = self.runner
+        runner = self._run
         truth = self._truth
         k = runner.k
         seen = runner.observe()  # what the controller reads at step k, measured once
@@ -276,6 +288,6 @@ class CableTransportEnv(gym.Env):
         return out
 
     def _info(self) -> dict:
-        r = self.runner
+        r = self._run
         return {"t": r.t, "step": r.k, "status": r.status.value, "reason": r.reason, "seed": self.episode_seed,
                 "randomized": dict(self.randomized)}
