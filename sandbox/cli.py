@@ -168,6 +168,7 @@ def _parse_size(text: str) -> tuple[int, int]:
 
 
 def cmd_bench(args) -> int:
+    figures: dict | list[dict]  # the solver comparison is a list of rows
     if args.env:  # gymnasium is an optional extra ([rl]); loaded only here
         try:
             from sandbox.bench.envs import env_benchmark

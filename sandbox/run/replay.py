@@ -16,6 +16,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -23,10 +24,13 @@ from sandbox.config.load import load_scenario
 from sandbox.core.errors import ConfigError
 from sandbox.run.log import read_log
 
+if TYPE_CHECKING:  # the runner is built through sandbox.api, imported when a replay runs
+    from sandbox.run.runner import Runner
+
 
 @dataclass
 class Replay:
-    runner: object  # the sandbox.run.runner.Runner that ran the replay (its plant closed)
+    runner: Runner  # the runner that ran the replay (its plant closed)
     saved_rows: int
     channels: int
     t_first: float
