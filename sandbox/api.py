@@ -14,7 +14,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from sandbox.run.assembly import assemble
-from sandbox.config.load import load_scenario
+from sandbox.config.load import scenario_of
 from sandbox.run.runner import RunResult, Runner
 
 
@@ -22,16 +22,7 @@ def make_runner(scenario, controller: str | None = None, duration: float | None 
                 overrides: dict | None = None, log_keep_s: float | None = None) -> Runner:
     """A Runner ready to `run()` or `step()`; the arguments are those of `simulate`. log_keep_s
     keeps only the last seconds of the log (the web app's open-ended runs); None keeps it all."""
-    merged = dict(overrides or {})
-    if controller is not None:
-        merged["controller.name"] = controller
-    if seed is not None:
-        merged["seed"] = seed
-    if duration is not None:
-        merged["duration_s"] = duration
-    s = scenario if hasattr(scenario, "controller") and not merged else load_scenario(
-        scenario if not hasattr(scenario, "controller") else _as_dict(scenario), merged)
-    return Runner(assemble(s), log_keep_s=log_keep_s)
+    return Runner(assemble(scenario_of(scenario, controller, duration, seed, overrides)), log_keep_s=log_keep_s)
 
 
 def simulate(scenario, controller=None, duration=None, seed=None, out: str | Path | None = None,
@@ -57,9 +48,3 @@ def simulate(scenario, controller=None, duration=None, seed=None, out: str | Pat
     finally:
         runner.a.plant.close()
     return result, runner
-
-
-def _as_dict(scenario) -> dict:
-    import msgspec
-
-    return msgspec.to_builtins(scenario)

@@ -30,7 +30,7 @@ def _progress_bar(total: int, label: str):
 
 
 def cmd_run(args) -> int:
-    from sandbox.api import make_runner
+    from sandbox.config.load import scenario_of
     from sandbox.report.style import parse_formats
 
     formats = parse_formats(args.format)  # refused before the run, not after it
@@ -39,7 +39,10 @@ def cmd_run(args) -> int:
     if args.scenario is None:
         raise ConfigError("run", "give a scenario file, or --replay-events SAVED_DIR (see `sandbox run --help`)")
     overrides = dict(_parse_set(item) for item in args.set or [])
-    runner = make_runner(args.scenario, args.controller, args.duration, args.seed, overrides)
+    scenario = scenario_of(args.scenario, args.controller, args.duration, args.seed, overrides)
+    from sandbox.api import make_runner  # the compiled stages: imported once the scenario is valid
+
+    runner = make_runner(scenario)
     s = runner.a.scenario
     out = Path(args.out) if args.out else Path("runs") / f"{s.name}-{s.controller.name}"
     bar, update = _progress_bar(runner.total_steps, f"{s.name} [{s.controller.name}]")

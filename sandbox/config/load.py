@@ -47,6 +47,22 @@ def load_scenario(source: str | Path | dict, overrides: dict[str, Any] | None = 
     return scenario
 
 
+def scenario_of(scenario, controller: str | None = None, duration: float | None = None, seed: int | None = None,
+                overrides: dict | None = None):
+    """The validated Scenario of `sandbox.api.make_runner`'s arguments (a path, a mapping or a Scenario, with
+    the overrides on top). Only the config package is imported: a refused file costs no compile."""
+    merged = dict(overrides or {})
+    if controller is not None:
+        merged["controller.name"] = controller
+    if seed is not None:
+        merged["seed"] = seed
+    if duration is not None:
+        merged["duration_s"] = duration
+    if hasattr(scenario, "controller") and not merged:
+        return scenario
+    return load_scenario(scenario if not hasattr(scenario, "controller") else msgspec.to_builtins(scenario), merged)
+
+
 def find_scenario(source: str | Path) -> Path:
     """The file `source` names: as given if it exists (or is absolute), else relative to the
     repository ("scenarios/circle.yaml"), else in the shipped scenarios/ ("circle.yaml"). A name
