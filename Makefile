@@ -23,8 +23,10 @@ $(TEST_STAMP): $(STAMP)
 	$(PY) -m pip install --quiet -e '.[test,rl]'
 	touch $(TEST_STAMP)
 
+# Only the default scenario's kernels are compiled before serving; another scenario compiles its own
+# the first time it is opened.
 run: $(STAMP)
-	$(PY) -m sandbox.warm
+	$(PY) -m sandbox.warm scenarios/group_b_open_ended.yaml
 	$(VENV)/bin/sandbox serve scenarios/group_b_open_ended.yaml
 
 # The browser test drives Debian's chromium through Playwright (installed by the test extra);

@@ -1,23 +1,31 @@
 """Compile the per-step kernels once, so that the first real run does not pay for it.
 
-`make run` and `make test` call `python -m sandbox.warm` after installing. numba compiles each
-kernel on its first call and caches it beside the source (sandbox/core/jit.py); on two cores that takes
-about a minute, which otherwise lands in the first web session or in whichever test runs first
-(a 0.02 s run then timed out at 60 s while two test workers compiled at once). Later calls load the
-cache in about a second. The warm-up flies hover briefly with each controller, ideal and with the
-realistic stages, and solves one bounded allocation (its QP runs only when a bound is active).
+    python -m sandbox.warm             every kernel the shipped scenarios use (make test)
+    python -m sandbox.warm SCENARIO    only what SCENARIO's runs use (make run, before serving)
+
+numba compiles each kernel on its first call and caches it (sandbox/core/jit.py); later calls load
+the cache in about a second. Without this the compile lands in the first web session or in
+whichever test runs first. The whole set is compiled in two processes at once: one flies the
+geometric controller (its kernel and the levels it calls are most of the work), the other flies the
+realistic stages (rotors, drag, wind, sensing and both filters) under the team PD controller, which
+is plain numpy, so the two share almost nothing to compile.
 """
 
 from __future__ import annotations
 
+import sys
 import time
+from concurrent.futures import ProcessPoolExecutor
+from multiprocessing import get_context
 from pathlib import Path
 
 import numpy as np
 
 SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
 # The realistic stages (rotors, drag, wind, sensing and its estimator) have kernels of their own.
-REALISTIC = {"actuation.model": "rotors", "sensing.model": "mocap_gyro"}
+REALISTIC = {"actuation.model": "rotors", "sensing.model": "mocap_gyro", "estimation.model": "filter",
+             "aerodynamics.enabled": True, "wind.mean_mps": [2.0, 0.0, 0.0], "wind.turbulence.intensity": "light",
+             "delay.steps": 1}
 
 
 def _solve_one_bounded_allocation() -> None:
@@ -34,19 +42,45 @@ def _solve_one_bounded_allocation() -> None:
                         allocation.polygon_normals())
 
 
-def warm() -> float:
-    """Fly every kernel once; returns the seconds it took."""
+def fly_the_controller() -> None:
+    """The geometric controller's kernels (both controllers share them) and the bounded allocation."""
     from sandbox.api import simulate
 
-    start = time.perf_counter()
     for controller in ("baseline", "adaptive_neuro"):
         simulate(SCENARIOS / "hover.yaml", controller=controller, duration=0.01)
-    simulate(SCENARIOS / "hover.yaml", controller="adaptive_neuro", duration=0.01, overrides=REALISTIC)
-    simulate(SCENARIOS / "realistic_hover.yaml", controller="baseline", duration=0.01)  # the IMU filter
     _solve_one_bounded_allocation()
+
+
+def fly_the_stages() -> None:
+    """The realistic stages' kernels, under a controller with none of its own (team_pd is numpy)."""
+    from sandbox.api import simulate
+
+    simulate(SCENARIOS / "hover.yaml", controller="team_pd", duration=0.01, overrides=REALISTIC)
+    simulate(SCENARIOS / "realistic_hover.yaml", controller="team_pd", duration=0.01)  # the IMU filter
+
+
+def fly_scenario(path: str) -> None:
+    """What one scenario's runs compile: its stages and its controller."""
+    from sandbox.api import simulate
+
+    simulate(path, duration=0.01)
+
+
+def warm(scenario: str | None = None) -> float:
+    """Fly every kernel once (or only SCENARIO's); returns the seconds it took."""
+    start = time.perf_counter()
+    if scenario is not None:
+        fly_scenario(scenario)
+        return time.perf_counter() - start
+    with ProcessPoolExecutor(2, mp_context=get_context("spawn")) as pool:
+        jobs = [pool.submit(fly_the_controller), pool.submit(fly_the_stages)]
+        for job in jobs:
+            job.result()
     return time.perf_counter() - start
 
 
 if __name__ == "__main__":
-    print("compiling the control kernels (cached after the first time)...", flush=True)
-    print(f"done in {warm():.1f} s")
+    target = sys.argv[1] if len(sys.argv) > 1 else None
+    print(f"compiling the kernels{' ' + target + ' uses' if target else ''} (cached after the first time)...",
+          flush=True)
+    print(f"done in {warm(target):.1f} s")
