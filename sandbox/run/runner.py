@@ -1,10 +1,11 @@
 """The fixed-rate loop: the one place where simulated time advances.
 
-A control step runs three phases, each a method a front end (the learning environment) may call:
+A control step runs four phases, each a method a front end (the learning environment) may call:
 
 - `observe()`: the truth (the plant's read-out) -> sensors -> estimator: what the controller reads;
-- `act(seen, ref, push)`: controller -> command delay -> actuators -> the plant's inputs (the
-  actuators' wrench plus the disturbances and the drag), then the divergence check and the log row;
+- `act(seen, ref, push)`: controller (`decide`) -> command delay -> actuators -> the plant's inputs
+  (`actuate`: the actuators' wrench plus the disturbances and the drag);
+- `record(command, ref)`: the divergence check and the log row;
 - `advance()`: physics_hz / control_hz physics steps holding those inputs.
 
 The stages are chosen once, in `__init__` (sandbox/run/assembly.py builds them): an ideal stage is
@@ -199,13 +200,22 @@ class Runner:
     def act(self, seen: np.ndarray, ref: np.ndarray, push: np.ndarray):
         """The controller's command for this step, delayed and actuated into the plant's inputs.
         Returns the command (what the controller asked for, before the delay)."""
+        command = self.decide(seen, ref)
+        self.actuate(command, push)
+        return command
+
+    def decide(self, seen: np.ndarray, ref: np.ndarray):
+        """The controller's command from what it reads; the estimator is told the thrusts."""
         a = self.a
         command = a.controller.update(self.t, seen, ref)
         if a.estimator is not None:
             a.estimator.observe_command(command.thrust)
-        scaled_disturbances(push, a.disturbances.scales, self.dist_row)
-        self._drive(command)
         return command
+
+    def actuate(self, command, push: np.ndarray) -> None:
+        """This step's disturbances, then the command delayed and actuated into the plant's inputs."""
+        scaled_disturbances(push, self.a.disturbances.scales, self.dist_row)
+        self._drive(command)
 
     def _drive_payload(self, command) -> None:
         """Payload-only plant: the controller's wrench and the cable forces act on the payload."""
@@ -270,8 +280,9 @@ class Runner:
             self.apply_event(event["kind"], event["name"], event["value"])
         seen = self.observe()
         t1 = clock()
-        command = self.act(seen, ref, push)
+        command = self.decide(seen, ref)
         t2 = clock()
+        self.actuate(command, push)
         code, value, index = self.record(command, ref)
         t3 = clock()
         timings = self.timings
