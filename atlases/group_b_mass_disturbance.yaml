@@ -5,7 +5,7 @@
 # inertia stays group B's (diag(0.688, 0.594, 0.783) kg m^2). disturbances.scale multiplies every
 # disturbance channel of the scenario: 0 is none, 1 is group B's strong force Δx0^B and noise.
 # Above about 8.8 kg the rotors cannot hold the payload at hover even without a disturbance
-# (thrust_max 40 N, 30 deg cables: tests/test_atlas.py derives it), so the map's right edge is physics.
+# (thrust_max 40 N, 30 deg cables: tests/integration/test_atlas.py derives it), so the map's right edge is physics.
 name: group_b_mass_disturbance
 description: "Group B (_cable): true payload mass 0.5-8 kg (model 1 kg) against the disturbance scale 0-1.5."
 base: ../scenarios/paper_group_b_cable.yaml

@@ -14,7 +14,7 @@ each decoded window of messages to the page, so a script installed before the pa
 `Worker`: every batch the page receives is counted (a scene update is a batch that moves
 `/payload`), every `GuiUpdateMessage` the page sends is timestamped, and requestAnimationFrame
 counts the frames the page draws. The payload-mass slider is moved with the keyboard, as
-tests/test_web_browser.py does (ArrowRight / ArrowLeft: 5.00 <-> 5.05 kg, so the flight stays the
+tests/browser/test_web_browser.py does (ArrowRight / ArrowLeft: 5.00 <-> 5.05 kg, so the flight stays the
 same); the latency runs from the page's send to the plant's change, split at the queue.
 """
 

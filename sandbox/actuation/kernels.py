@@ -3,7 +3,7 @@
 Each takes the controller's commands for n quadrotors, f (n,) N and M (n, 3) N m (body frame), and
 fills `table` (substeps, n, 6): row k is the body-frame wrench [force(3), moment(3)] the plant
 holds over physics step k of the control step. The same source runs with NUMBA_DISABLE_JIT=1
-(tests/test_actuation.py compares the two).
+(tests/unit/test_actuation.py compares the two).
 """
 
 from __future__ import annotations

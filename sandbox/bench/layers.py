@@ -9,7 +9,7 @@ same world that each leave something out, so that the ratio's gap can be read pa
 - the compiled loop: the closed loop's whole work with the ideal stages (wrench actuator, no
   sensors, no delay, no drag), with everything between the PyBullet calls in one compiled call per
   step: read-out arithmetic, controller, disturbances, actuator clip, body wrenches, divergence
-  check and log row. Its log equals the runner's bit for bit (tests/test_bench_layers.py), so it
+  check and log row. Its log equals the runner's bit for bit (tests/integration/test_bench_layers.py), so it
   measures the same work; what it saves is the runner's Python between the stages' kernels.
 
 Each layer is a function of no arguments that runs one control step; the bench times them in

@@ -2,7 +2,7 @@
 
 `FIELDS` holds one (description, unit) per numeric scalar of the scenario schema, written from the
 schema's docstrings and comments (sandbox/config/*.py) and the equations the fields enter
-(docs/reference/equations.md). tests/test_figure_style.py walks the schema and fails when a numeric field has
+(docs/reference/equations.md). tests/integration/test_figure_style.py walks the schema and fails when a numeric field has
 no entry here, so a new field cannot reach a sweep axis as a raw name.
 
 Units are SI. A gain whose unit is fixed by its equation has that unit (kp in 1/s^2: Eq. 7 is

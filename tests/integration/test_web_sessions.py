@@ -32,7 +32,7 @@ def _channels_equal(a: dict, b: dict) -> None:
 
 
 def test_a_saved_session_with_three_slider_moves_replays_headless_bit_for_bit(tmp_path, capsys):
-    """The session alone (no server): the commands three slider moves send (tests/test_web_app.py
+    """The session alone (no server): the commands three slider moves send (tests/integration/test_web_app.py
     checks that the sliders send them), at three steps, saved and replayed."""
     session = Session(GROUP_B, "adaptive_neuro", runs_dir=tmp_path / "runs")
     try:
