@@ -79,6 +79,7 @@ def compare_channels(saved: dict, replayed: dict, control_dt: float) -> list[str
 def replay_events(run_dir: str | Path, progress=None) -> Replay:
     """Rebuild the saved run, replay its events, and compare the rows the saved log holds."""
     from sandbox.api import make_runner
+    from sandbox.run.runner import PROGRESS_EVERY
 
     saved, meta = read_saved(run_dir)
     try:
@@ -93,7 +94,7 @@ def replay_events(run_dir: str | Path, progress=None) -> Replay:
     try:
         with np.errstate(all="ignore"):  # a diverging run overflows before its check, as in Runner.run
             while runner.k <= last_step and runner.step():
-                if progress is not None and runner.k % 50 == 0:
+                if progress is not None and runner.k % PROGRESS_EVERY == 0:
                     progress(runner.k, last_step + 1)
     finally:
         runner.a.plant.close()

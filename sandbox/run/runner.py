@@ -42,6 +42,8 @@ from sandbox.run.schedule import BLOCK_STEPS, Schedule
 
 __all__ = ["BLOCK_STEPS", "ExitStatus", "RunResult", "Runner", "Timings"]
 
+PROGRESS_EVERY = 50  # control steps between progress calls: a bar redrawn 10 times a simulated second at 500 Hz
+
 
 def pacing_tunables(values: dict[str, float]) -> TunableSet:
     """A front end's pacing, recorded in the log but outside the physics: the speed (0 = as fast
@@ -348,7 +350,7 @@ class Runner:
         # is the report, so numpy's warnings would only repeat it on the terminal.
         with np.errstate(all="ignore"):
             while self.step():
-                if progress is not None and self.k % 50 == 0:
+                if progress is not None and self.k % PROGRESS_EVERY == 0:
                     progress(self.k, self.total_steps)
         self.wall_s += time.perf_counter() - start
         return self.result()
