@@ -24,12 +24,12 @@ import numpy as np
 from sandbox.core.conventions import E3, cross
 from sandbox.plant.integrators import INTEGRATORS
 from sandbox.plant.lee_dynamics import Inputs, Model, dynamics
-from sandbox.plant.common import scaled_inertia, start_plant
+from sandbox.plant.common import PlantBasics, scaled_inertia, start_plant
 from sandbox.plant.spec import InitialState, PlantSpec
 from sandbox.core.state import StateView, state_layout, state_size
 
 
-class AnalyticPlant:
+class AnalyticPlant(PlantBasics):
     drives = "quadrotors"  # its wrench rows: row 0 the payload, rows 1..n the quadrotors
 
     def __init__(self, spec: PlantSpec, initial: InitialState, integrator: str = "rk4"):

@@ -5,8 +5,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from sandbox.core.layout import Layout
 from sandbox.core.state import state_layout, state_size
 from sandbox.core.tunables import Tunable, TunableSet
+from sandbox.plant.spec import PlantSpec
+from sandbox.plant.urdf_params import QuadrotorParams
 
 MASS_MIN_KG = 0.1
 
@@ -21,7 +24,19 @@ def payload_tunables(plant) -> TunableSet:
         getter=lambda: float(plant.payload_mass), setter=plant.set_payload_mass)])
 
 
-def start_plant(plant, spec) -> None:
+class PlantBasics:
+    """The attributes `start_plant` sets on every plant (declared here so the type checker sees them)."""
+    spec: PlantSpec
+    tunables: TunableSet
+    n: int  # quadrotors
+    dt: float  # physics step, s
+    t: float  # plant time, s
+    quad: QuadrotorParams
+    layout: Layout  # of `truth`
+    truth: np.ndarray  # the true state, in `layout`
+
+
+def start_plant(plant: PlantBasics, spec: PlantSpec) -> None:
     """The attributes every plant has from its spec: spec, tunables, n, dt, t, quad, layout, truth."""
     plant.spec = spec
     plant.tunables = payload_tunables(plant)

@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from sandbox.plant.quiet import quiet_native_stdout
-from sandbox.plant.common import start_plant
+from sandbox.plant.common import PlantBasics, start_plant
 from sandbox.plant.spec import InitialState, PlantSpec
 from sandbox.core.state import StateView, state_layout, state_size
 
@@ -24,7 +24,7 @@ from sandbox.core.conventions import cross, quat_xyzw_from_matrix
 from sandbox.plant.pybullet_plant import ORIGIN, SOLVERS, disconnect, set_payload_dynamics
 
 
-class PayloadOnlyPlant:
+class PayloadOnlyPlant(PlantBasics):
     drives = "payload"  # its wrench row 0 is the payload; there are no quadrotor bodies
 
     def __init__(self, spec: PlantSpec, initial: InitialState):

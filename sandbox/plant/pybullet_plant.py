@@ -28,7 +28,7 @@ with quiet_native_stdout():  # importing pybullet prints its build time from C
 from sandbox.core.conventions import E3, quat_xyzw_from_matrix
 from sandbox.plant.cables import CableStatus, add_rod, add_slack
 from sandbox.plant.readout import BODY_FIELDS, fill_state
-from sandbox.plant.common import scaled_inertia, start_plant
+from sandbox.plant.common import PlantBasics, scaled_inertia, start_plant
 from sandbox.plant.spec import InitialState, PlantSpec
 from sandbox.core.state import StateView, state_size
 
@@ -52,7 +52,7 @@ def disconnect(plant) -> None:
     plant.client = None
 
 
-class PyBulletPlant:
+class PyBulletPlant(PlantBasics):
     drives = "quadrotors"  # what its wrench rows act on: row 0 the payload, rows 1..n the quadrotors
 
     def __init__(self, spec: PlantSpec, initial: InitialState):
