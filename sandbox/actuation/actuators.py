@@ -34,8 +34,8 @@ class WrenchActuator:
     """The ideal actuator: the command, clipped to the URDF's limits, for every physics step."""
 
     model = "wrench"
-    rotor_speeds = None
-    rotor_limit = None
+    rotor_speeds: np.ndarray | None = None  # always None; typed as the protocol's attribute
+    rotor_limit: np.ndarray | None = None
 
     def __init__(self, thrust_min: float, thrust_max: float, moment_max, n: int, substeps: int):
         self.thrust_min, self.thrust_max = float(thrust_min), float(thrust_max)
