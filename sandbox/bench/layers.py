@@ -18,6 +18,8 @@ alternating chunks with the closed loop (sandbox/bench/closed_loop.py).
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 from sandbox.actuation.actuators import WrenchActuator
@@ -37,11 +39,19 @@ with quiet_native_stdout():
     import pybullet as pb
 
 
-def api_floor(runner: Runner):
+def pybullet_plant(runner: Runner) -> PyBulletPlant:
+    """`runner`'s plant, which the API floor and the core loop need to be the PyBullet one."""
+    plant = runner.a.plant
+    if not isinstance(plant, PyBulletPlant):
+        raise ValueError(f"the bench's layers are of the PyBullet world, not of {type(plant).__name__}")
+    return plant
+
+
+def api_floor(runner: Runner) -> Callable[[], None]:
     """One control step of the API floor: only the PyBullet calls the plant's `read` makes (pose and
     velocity of every body, each cable's constraint force), with none of the Python around them,
     then the physics. A controller, read-out and log that cost nothing could run no faster."""
-    plant, substeps = runner.a.plant, runner.substeps
+    plant, substeps = pybullet_plant(runner), runner.substeps
     c = plant.client
     pose, velocity, constraint = pb.getBasePositionAndOrientation, pb.getBaseVelocity, pb.getConstraintState
     bodies, joints = plant.bodies, plant.payload_joints
@@ -57,11 +67,11 @@ def api_floor(runner: Runner):
     return one_step
 
 
-def core_loop(runner: Runner):
+def core_loop(runner: Runner) -> Callable[[], None]:
     """One control step of the core loop: the plant's whole read-out, the reference row, the
     controller, and its thrust and moment held as they are. What the closed loop costs beyond this
     is the disturbances, the actuator, the divergence check, the log and the runner's glue."""
-    plant, controller, substeps, dt = runner.a.plant, runner.a.controller, runner.substeps, runner.control_dt
+    plant, controller, substeps, dt = pybullet_plant(runner), runner.a.controller, runner.substeps, runner.control_dt
     schedule = Schedule(runner.a.trajectory, None, dt)
     steps = iter(range(runner.total_steps))
 
@@ -113,8 +123,10 @@ class CompiledLoop:
             raise ValueError("the compiled loop covers the ideal stages only (PyBullet unbreakable rods, "
                              "geometric controller, wrench actuator, no sensors, delay or drag)")
         self.a, self.n, self.substeps, self.dt = a, runner.n, runner.substeps, runner.control_dt
-        self.total_steps, self.k = runner.total_steps, 0
-        plant, n = a.plant, runner.n
+        self.total_steps: int = runner.total_steps
+        self.k: int = 0
+        self.plant = plant = a.plant  # a PyBulletPlant, as checked above
+        n = runner.n
         self.state = np.zeros_like(plant.truth)
         self.rho = np.ascontiguousarray(plant.spec.rho, dtype=float)
         self.length = np.ascontiguousarray(plant.spec.cable_length, dtype=float)
@@ -142,13 +154,15 @@ class CompiledLoop:
         """One control step; False once the run is over (completed, or the divergence check failed)."""
         if self.diverged or self.k >= self.total_steps:
             return False
-        a, plant, k = self.a, self.a.plant, self.k
+        a, plant, k = self.a, self.plant, self.k
         ref, push = self.schedule.at(k)  # the runner's samples
         raw = plant.read_raw()
         log = self.log
         parts = (self.state, ref, a.controller.telemetry, self.thrust, self.moment.reshape(-1), self.mass,
                  self.dist_row, plant.taut, plant.broken, self.tunables)
-        code, _, _ = compiled_step(raw, self.rho, self.length, plant.broken, self.state, ref,
+        # The ignore: mypy cannot count a *tuple of unknown length (controller_arguments), so it flags
+        # every positional argument after it; tests/integration/test_bench_layers.py runs this call.
+        code, _, _ = compiled_step(raw, self.rho, self.length, plant.broken, self.state, ref,  # type: ignore[call-arg]
                                    *self.controller_arguments, *self.command, push, a.disturbances.scales,
                                    self.dist_row, *self.actuator_arguments, self.quad_aero, self.payload_aero,
                                    self.wrench, self.thrust, self.moment, self.limits, log.table, log.slot(),
