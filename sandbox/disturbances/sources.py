@@ -49,6 +49,7 @@ _CHANNELS = (
 
 # t (T,) -> array broadcastable to (T, copies); copies is 1 for payload channels, n for quadrotors.
 Signal = Callable[[np.ndarray], np.ndarray]
+Term = Callable[[np.ndarray], np.ndarray | float]  # one term of a sum: a constant term gives a float
 
 
 @dataclass
@@ -88,10 +89,14 @@ class DisturbanceSource:
         self.base_scale = float(scale)
         self.factors = {name: 1.0 for name in CHANNELS}
         self.scales = np.full(len(CHANNELS), self.base_scale)
-        self.tunables = TunableSet([Tunable(
-            name, name.replace("_", " ") + " x", f"a live factor on the {name.replace('_', ' ')} disturbance, on top of "
-            "disturbances.scale", 0.0, np.inf, slider=(0.0, 3.0), getter=lambda name=name: self.factors[name],
-            setter=lambda v, name=name: self.set_scale(name, v)) for name in CHANNELS])
+        self.tunables = TunableSet([self._factor_tunable(name) for name in CHANNELS])
+
+    def _factor_tunable(self, name: str) -> Tunable:
+        """The live factor on one channel (a method, so each closure holds its own channel name)."""
+        label = name.replace("_", " ")
+        return Tunable(name, label + " x", f"a live factor on the {label} disturbance, on top of disturbances.scale",
+                       0.0, np.inf, slider=(0.0, 3.0), getter=lambda: self.factors[name],
+                       setter=lambda v: self.set_scale(name, v))
 
     def set_scale(self, channel: str, factor: float) -> None:
         """A live factor (>= 0) on one channel, on top of the scenario's `disturbances.scale`."""
@@ -189,7 +194,7 @@ def _compile_time_function(spec: TimeFunction, field: str, copies: int, noise_ke
     return total
 
 
-def _compile_term(term, field: str, copies: int, noise_key: tuple) -> Signal:
+def _compile_term(term, field: str, copies: int, noise_key: tuple) -> Term:
     if isinstance(term, ConstantTerm):
         value = term.value
         return lambda t: value
@@ -204,7 +209,7 @@ def _compile_term(term, field: str, copies: int, noise_key: tuple) -> Signal:
     raise TypeError(f"unknown disturbance term {type(term).__name__}")
 
 
-def _windowed(signal: Signal, window: tuple[float, float] | None, copies: int) -> Signal:
+def _windowed(signal: Term, window: tuple[float, float] | None, copies: int) -> Term:
     if window is None:
         return signal
     start, end = window
