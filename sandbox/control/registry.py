@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import importlib
 from importlib.metadata import entry_points
+from typing import Any
 
 from sandbox.config.decode import convert
 from sandbox.core.errors import ConfigError
@@ -74,7 +75,7 @@ def allowed_text(quoted: bool = True) -> str:
             + " (or the import path of a declared or registered controller: docs/guides/your-controller.md)")
 
 
-def controller_class(name: str) -> type:
+def controller_class(name: str) -> type[Any]:
     """The class a known name stands for (KeyError with the allowed names otherwise). Importing a
     declared path runs code an installed package or the calling script chose, never a scenario."""
     if name in _registered:
@@ -83,7 +84,7 @@ def controller_class(name: str) -> type:
     if path is None:
         raise KeyError(f"unknown controller '{name}'; allowed: {allowed_text()}")
     module, _, attr = path.partition(":")
-    obj = importlib.import_module(module)
+    obj: Any = importlib.import_module(module)  # then whatever the path's attributes name
     for part in attr.split("."):
         obj = getattr(obj, part)
     return obj
@@ -98,7 +99,7 @@ def build_controller(cfg, model, control_dt: float):
     return cls(settings_of(cls, cfg.settings), model, control_dt)
 
 
-def settings_of(cls: type, settings: dict):
+def settings_of(cls: type[Any], settings: dict):
     """`controller.settings` as the class's Settings struct; ConfigError naming the field."""
     try:  # every controller class declares its Settings struct (the template, docs/guides/your-controller.md)
         return convert(settings, cls.Settings)
