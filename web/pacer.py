@@ -76,9 +76,12 @@ class Pace:
 
     def steps_due(self, now: float, t: float, dt: float) -> int:
         """Control steps the speed asks for at wall time `now`, the runs being at simulated time t."""
+        speed = self.speed
+        if speed is None:
+            raise ValueError("steps_due needs a finite speed (at speed max the runs fill each frame)")
         wall0, t0 = self._anchor
-        target = t0 + self.speed * (now - wall0)
-        if target - t > MAX_DEBT_WALL_S * self.speed:
+        target = t0 + speed * (now - wall0)
+        if target - t > MAX_DEBT_WALL_S * speed:
             self._anchor = (now, t)
             target = t
         return int((target - t) / dt + STEP_ROUNDING)

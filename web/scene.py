@@ -11,6 +11,8 @@ they differ. The grid, camera, reference path and desired pose belong to the fir
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from sandbox.core.conventions import quat_wxyz_from_matrix
@@ -19,6 +21,9 @@ from sandbox.core.conventions import quat_wxyz_from_matrix
 from sandbox.report.geometry import (FRONT_ROTORS, PAYLOAD_RGB, QUAD_BODY_M, REFERENCE_RGB,  # noqa: F401
                                      ROTOR_DIRECTIONS, ROTOR_RADIUS_M, SLACK, TRAIL_RGB, attachment_world,
                                      cable_segments, payload_box_size, tension_colors, tension_scale)
+
+if TYPE_CHECKING:  # for annotations only: the scene uses the server it is handed
+    import viser
 
 PATH_SECONDS = 60.0  # flown path kept on screen
 PATH_DECIMATE = 25  # one path point every 25 control steps (20 Hz at 500 Hz control)
@@ -59,8 +64,9 @@ class Scene:
             sc.add_grid("/ground", width=8.0, height=8.0, cell_size=0.5, section_size=1.0, shadow_opacity=0.0)
         self.quads: list = []  # one frame per quadrotor (body and rotors are its children)
         self.payload = sc.add_frame(f"{p}/payload", axes_length=0.4, axes_radius=0.015, show_axes=not ghost)
-        self.payload_box = None
-        self.ghost = self.ghost_box = None  # the desired pose (first scene only)
+        self.payload_box: viser.BoxHandle | None = None
+        self.ghost_box: viser.BoxHandle | None = None
+        self.ghost = None  # the desired pose (first scene only)
         self.trajectory = None
         if not ghost:
             self.ghost = sc.add_frame("/desired", axes_length=0.3, axes_radius=0.008)
@@ -74,9 +80,9 @@ class Scene:
                                   head_radius=0.03, head_length=0.06, visible=False)
         self.rotors: list = []  # per quadrotor, its four rotor discs
         self._rotor_rgb: list = []  # the colour each disc shows now (sent only when it changes)
-        self._arm_length = None
+        self._arm_length: float | None = None  # the quadrotors' as drawn
         self.frames = 0
-        self._box = None
+        self._box: tuple[float, float, float] | None = None  # the payload box's size as drawn
         self._n = 0
 
     def hide(self) -> None:
