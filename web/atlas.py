@@ -150,8 +150,8 @@ class AtlasView:
 def _read_png(path: Path) -> np.ndarray:
     from PIL import Image
 
-    with Image.open(path) as img:
-        img = img.convert("RGB")
+    with Image.open(path) as file:
+        img = file.convert("RGB")
         if img.width > IMAGE_WIDTH_PX:
             img = img.resize((IMAGE_WIDTH_PX, round(img.height * IMAGE_WIDTH_PX / img.width)))
         return np.asarray(img)

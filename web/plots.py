@@ -71,8 +71,9 @@ def _series(spec: PlotSpec, labels, true_label=None, bounds=()) -> tuple:
     for lane, name in enumerate(spec.names):
         suffix = f" ({name})" if len(spec.names) > 1 else ""
         for i, label in enumerate(labels):
+            # The ignore: viser's Series type has no None for `dash`; None (sent as null) is uPlot's solid line.
             out.append(uplot.Series(label=label + suffix, stroke=COLORS[i % len(COLORS)], width=1.5,
-                                    dash=(6.0, 4.0) if lane else None))
+                                    dash=(6.0, 4.0) if lane else None))  # type: ignore[typeddict-item]
     if true_label:
         out.append(uplot.Series(label=true_label, stroke=TRUE, width=1.5, dash=(2.0, 3.0)))
     for label in bounds:
@@ -84,7 +85,7 @@ class Plots:
     def __init__(self, server: viser.ViserServer, folder_label: str = "Plots"):
         self.gui = server.gui
         self.folder = self.gui.add_folder(folder_label, order=PLOTS_ORDER)
-        self.handles: dict[str, object] = {}
+        self.handles: dict[str, viser.GuiUplotHandle] = {}
         self.spec: PlotSpec | None = None
 
     def _add(self, key: str, title: str, series: tuple):
