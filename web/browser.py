@@ -39,10 +39,12 @@ def headless_chromium(user_data_dir: str | Path | None = None, viewport: dict | 
     folder (removed afterwards) unless one is given."""
     from playwright.sync_api import sync_playwright
 
-    tmp = None if user_data_dir is not None else tempfile.mkdtemp(prefix="sandbox-chromium-")
+    tmp = None
+    if user_data_dir is None:
+        user_data_dir = tmp = tempfile.mkdtemp(prefix="sandbox-chromium-")
     try:
         with sync_playwright() as pw:
-            ctx = launch(pw, user_data_dir if user_data_dir is not None else tmp, viewport)
+            ctx = launch(pw, user_data_dir, viewport)
             try:
                 yield ctx
             finally:

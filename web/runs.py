@@ -27,7 +27,7 @@ def names_of(lanes) -> list[str]:
 
 
 def make_lanes(source, controller: str | None, compare: str | None, cell: Cell | None, overrides: dict,
-               seed: int | None, duration: float) -> list:
+               seed: int | None, duration: float | None) -> list:
     """The runners: `controller` (None: the scenario's), and `compare` beside it if given. A cell
     brings its own base scenario, seed, fields and duration. Nothing is left open if one fails."""
     if cell is not None:
