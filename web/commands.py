@@ -16,12 +16,18 @@ from concurrent.futures import Future
 from pathlib import Path
 from typing import Callable
 
-from web.settings import AMPLITUDE, SPEEDS, check_controller
+from web.notices import Notices
+from web.settings import AMPLITUDE, SPEEDS, Knob, check_controller
 
 LATENCY_KEEP = 200  # payload-mass changes whose queue -> plant latency is kept (log line, benchmark)
 
 
 class Commands:
+    # What the checks read, set by the session (web/session.py) and replaced at a rebuild:
+    knobs: dict[str, Knob]  # the live controls by key
+    notices: Notices  # where a refusal is shown
+    scenarios: dict[str, Path]  # the scenario files by name
+
     def __init__(self):
         self.lock = threading.RLock()  # the runners and the plants: held by whoever simulates
         self._qlock = threading.Lock()
