@@ -14,7 +14,7 @@ import time
 from collections import deque
 from concurrent.futures import Future
 from pathlib import Path
-from typing import Callable
+from typing import Any, Callable
 
 from web.notices import Notices
 from web.settings import AMPLITUDE, SPEEDS, Knob, check_controller
@@ -31,7 +31,7 @@ class Commands:
     def __init__(self):
         self.lock = threading.RLock()  # the runners and the plants: held by whoever simulates
         self._qlock = threading.Lock()
-        self._queue: list[tuple[str, object, float]] = []
+        self._queue: list[tuple[str, Any, float]] = []  # the value's type is the kind's
         self.on_queued: Callable[[], None] | None = None  # wakes the simulating thread
         self.mass_latency_s: deque = deque(maxlen=LATENCY_KEEP)
 
@@ -41,7 +41,7 @@ class Commands:
         if self.on_queued is not None:
             self.on_queued()
 
-    def take_commands(self) -> list[tuple[str, object, float]]:
+    def take_commands(self) -> list[tuple[str, Any, float]]:
         """Everything queued so far, oldest first: (kind, value, perf_counter when queued)."""
         with self._qlock:
             cmds, self._queue = self._queue, []

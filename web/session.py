@@ -62,6 +62,8 @@ class SessionState:
 
 
 class Session(Commands):
+    disturbance: DisturbanceState  # the disturbance switches on screen (set by _fresh_run)
+
     def __init__(self, scenario: str | Path = DEFAULT_SCENARIO, controller: str | None = None,
                  duration: float = WEB_DURATION_S, runs_dir: str | Path = "runs", overrides: dict | None = None,
                  compare: str | None = None, seed: int | None = None, notices: Notices | None = None):
