@@ -23,6 +23,7 @@ import numpy as np
 
 from sandbox.run.assembly import attachment_points
 from sandbox.config.load import load_scenario
+from sandbox.config.scenario import Scenario
 from sandbox.core.errors import ConfigError
 from sandbox.run.log import read_log
 from sandbox.report.geometry import attachment_world, quad_arm_length
@@ -43,7 +44,7 @@ class Recording:
     label: str
     channels: dict
     meta: dict
-    scenario: object
+    scenario: Scenario
     control_dt: float
     rho: np.ndarray
 
@@ -234,7 +235,8 @@ class ReplayApp:
     def draw(self, t: float, plots: bool = True) -> list[int]:
         """The scene (and plots) at time t; returns each shown log's row."""
         rows = []
-        for rec, scene in zip(self.selected, [self.scene, self.side_scene]):
+        scenes = [self.scene] if self.side_scene is None else [self.scene, self.side_scene]
+        for rec, scene in zip(self.selected, scenes):
             ch, row = rec.channels, rec.row(t)
             keep = int(PATH_SECONDS / rec.control_dt)
             pts = ch["x0"][max(0, row + 1 - keep): row + 1]
@@ -291,8 +293,9 @@ class ReplayApp:
 
     def _show_time(self, t: float, playing: bool) -> None:
         if abs(self.time.value - t) > 1e-12:
-            self.time.value = t
-        self.time_box.value = fmt(round(t, 6))
+            # The ignores: viser's `value` has a setter, but not next to its getter, so mypy sees none.
+            self.time.value = t  # type: ignore[misc]
+        self.time_box.value = fmt(round(t, 6))  # type: ignore[misc]
         label = "Pause" if playing else "Play"
         if self.play.label != label:
             self.play.label = label
