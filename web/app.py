@@ -11,6 +11,7 @@ its place). Everything the session offers (its setters, `state`, `advance`, `sav
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from sandbox.config.load import find_scenario
 from sandbox.core.errors import ConfigError
@@ -26,6 +27,14 @@ from web.settings import check_controller
 # scene update costs about 4 ms of Viser bookkeeping, and two at full rate take the time the steps need.
 GHOST_EVERY = 2
 
+if TYPE_CHECKING:  # annotations only: without a server the app imports neither Viser nor the GUI modules
+    import viser
+
+    from web.atlas import AtlasView
+    from web.controls import Controls
+    from web.plots import Plots
+    from web.scene import Scene
+
 
 class App:
     def __init__(self, scenario: str | Path = DEFAULT_SCENARIO, controller: str | None = None,
@@ -36,7 +45,7 @@ class App:
         all (the session and its thread only). atlas: a folder `sandbox atlas` wrote, whose maps the
         page shows; a click on a cell opens it live."""
         self.host = host
-        self.server = None
+        self.server: viser.ViserServer | None = None
         if server:
             import viser
 
@@ -49,25 +58,30 @@ class App:
             if self.server is not None:
                 self.server.stop()
             raise
-        self.scene = self.side_scene = self.plots = self.controls = self.atlas = None
+        # The GUI: made with the server, and only then drawn (`_on_rebuild` and `render` run with it alone).
+        self.scene: Scene | None = None
+        self.side_scene: Scene | None = None
+        self.plots: Plots | None = None
+        self.controls: Controls | None = None
+        self.atlas: AtlasView | None = None
         self._frames = 0
-        if server:
+        if self.server is not None:
             from web.controls import Controls
             from web.plots import Plots
             from web.scene import Scene
 
             self.scene = Scene(self.server)
-            self.controls = Controls(self.session, self.server)
+            self.controls = controls = Controls(self.session, self.server)
             self.plots = Plots(self.server)
             if atlas is not None:
                 from web.atlas import AtlasView
 
                 self.atlas = AtlasView(self.session, self.server, atlas)
             self.session.on_rebuild = self._on_rebuild
-            self.session.on_applied = lambda: self.controls.sync(self.session)
+            self.session.on_applied = lambda: controls.sync(self.session)
             self._on_rebuild()
         self.pacer = FrameLoop(self.session, draw=self.render if server else None,
-                               show_status=self.controls.show_status if server else None)
+                               show_status=self.controls.show_status if self.controls is not None else None)
         self.session.publish()
 
     def __getattr__(self, name: str):
@@ -82,33 +96,41 @@ class App:
         return f"http://{host}:{self.server.get_port()}" if self.server else ""
 
     # ------------------------------------------------------------------ the simulating thread
+    def _gui(self) -> tuple[viser.ViserServer, Scene, Plots, Controls]:
+        """The server and the GUI made with it: what drawing needs (an app without a server draws nothing)."""
+        if self.server is None or self.scene is None or self.plots is None or self.controls is None:
+            raise RuntimeError("this app has no server (server=False): nothing to draw")
+        return self.server, self.scene, self.plots, self.controls
+
     def _on_rebuild(self) -> None:
         """New runs: the scenes, plots and controls made for them, and drawn once."""
         from web.scene import Scene
 
+        server, scene, plots, controls = self._gui()
         lanes = self.session.lanes
-        self.scene.rebuild(lanes[0])
+        scene.rebuild(lanes[0])
         if len(lanes) > 1:
             if self.side_scene is None:
-                self.side_scene = Scene(self.server, prefix="/side", ghost=True)
+                self.side_scene = Scene(server, prefix="/side", ghost=True)
             self.side_scene.rebuild(lanes[1])
         elif self.side_scene is not None:
             self.side_scene.hide()
-        self.plots.rebuild(lanes)
-        self.controls.rebuild(self.session)
+        plots.rebuild(lanes)
+        controls.rebuild(self.session)
         self.render(with_path=True, plots=True)
 
     def render(self, with_path: bool, plots: bool) -> None:
         """Draw the runs' latest states (the path too, and the plots, when asked)."""
+        _, scene, charts, _ = self._gui()
         self._frames += 1
         lanes = self.session.lanes
-        scenes = [self.scene] + ([self.side_scene] if len(lanes) > 1 else [])
-        for i, (scene, r) in enumerate(zip(scenes, lanes)):
+        scenes = [scene] + ([self.side_scene] if len(lanes) > 1 and self.side_scene is not None else [])
+        for i, (lane_scene, r) in enumerate(zip(scenes, lanes)):
             if i == 0 or with_path or plots or self._frames % GHOST_EVERY == 0:
-                scene.update(r, StateView(r.plant.truth if r.k else r.plant.read(), r.n), with_path)
+                lane_scene.update(r, StateView(r.plant.truth if r.k else r.plant.read(), r.n), with_path)
         self.session.pace.frame_drawn()
         if plots:
-            self.plots.update_live(lanes)
+            charts.update_live(lanes)
 
     # ------------------------------------------------------------------ lifecycle
     def start(self) -> "App":
@@ -156,7 +178,7 @@ def check_controller_flag(flag: str, name: str) -> None:
 
 def _mass_lines(session: Session):
     """A log line per applied plant-mass change, with the queue -> plant latency."""
-    last = [None]
+    last: list[float | None] = [None]
 
     def poll() -> None:
         st = session.state
