@@ -30,6 +30,7 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+from typing import Any
 
 from sandbox.core.errors import ConfigError
 
@@ -96,7 +97,7 @@ def drive(url: str, duration: float, changes: int) -> dict:
         if not start["workers"]:
             raise RuntimeError("the page opened no Web Worker: this viser client is not the one the hook knows")
         t0 = start["t"] / 1000.0
-        presses = []
+        presses: list[dict[str, Any]] = []  # key, pressed, then sent and value (None if never sent)
         for i in range(changes):
             due = t0 + (i + 0.5) * duration / changes
             page.wait_for_timeout(max(0.0, due - time.time()) * 1000)
@@ -118,7 +119,7 @@ def drive(url: str, duration: float, changes: int) -> dict:
 # ---------------------------------------------------------------------------------------- the server
 def _hook(app) -> dict:
     """Timestamps only: the hooked methods do what they did."""
-    rec = {"publish": [], "render": [], "queued": [], "applied": []}
+    rec: dict[str, list] = {"publish": [], "render": [], "queued": [], "applied": []}
     session = app.session
     publish, render, put, apply_knob = session.publish, app.scene.update, session._put, session._apply_knob
 
@@ -292,7 +293,8 @@ def run_web_benchmark(duration: float = 60.0, changes: int = 10, echo=print, com
     echo(f"web benchmark: {scenario.name}, {what}, at x1, {app.url}, one headless Chromium page; "
          f"{duration:g} s window after {WARMUP_S:g} s connected, {changes} slider changes")
     cmd = [sys.executable, "-m", "web.bench", "--drive", app.url, "--duration", str(duration), "--changes", str(changes)]
-    resets = []  # (wall, simulated time, reason, run) of each divergence, reset as the Reset button does
+    # (wall, simulated time, reason, run epoch) of each divergence, reset as the Reset button does
+    resets: list[tuple[float, float, str, int]] = []
     with tempfile.TemporaryFile("w+") as out_f, tempfile.TemporaryFile("w+") as err_f:
         proc = subprocess.Popen(cmd, cwd=REPO, stdout=out_f, stderr=err_f, text=True,
                                 env={**os.environ, "PYTHONPATH": str(REPO)})
