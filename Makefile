@@ -34,9 +34,10 @@ browser-deps: $(TEST_STAMP)
 
 # tests/unit and tests/integration run on every core; the browser tests measure latency (slider ->
 # plant <= 100 ms), so they run alone after the rest, where no test worker competes with the
-# simulation thread.
+# simulation thread. First the static type check of sandbox/ and web/ (pyproject.toml [tool.mypy]).
 test: $(TEST_STAMP) browser-deps
 	$(PY) -m sandbox.warm
+	$(PY) -m mypy
 	$(PY) -m pytest tests/unit tests/integration
 	$(PY) -m pytest -n 0 tests/browser
 
