@@ -46,5 +46,5 @@ def simulate(scenario, controller=None, duration=None, seed=None, out: str | Pat
         if out is not None:
             result = runner.save(Path(out))
     finally:
-        runner.a.plant.close()
+        runner.close()
     return result, runner

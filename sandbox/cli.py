@@ -43,14 +43,14 @@ def cmd_run(args) -> int:
     from sandbox.api import make_runner  # the compiled stages: imported once the scenario is valid
 
     runner = make_runner(scenario)
-    s = runner.a.scenario
+    s = runner.scenario
     out = Path(args.out) if args.out else Path("runs") / f"{s.name}-{s.controller.name}"
     bar, update = _progress_bar(runner.total_steps, f"{s.name} [{s.controller.name}]")
     try:
         runner.run(progress=update)
     finally:
         bar.close()
-        runner.a.plant.close()
+        runner.close()
     result = runner.save(out)
     if args.plot or args.format:
         from sandbox.report.plots import write_run_plots  # matplotlib: about 0.4 s to import, only when plotting
@@ -91,7 +91,7 @@ def _replay_events(args, formats) -> int:
         if bar is not None:
             bar.close()
     runner = replay.runner
-    s = runner.a.scenario
+    s = runner.scenario
     out = Path(args.out) if args.out else Path("runs") / f"{saved.name}-replay"
     # A web run saved while it ran is replayed up to where it was saved: still running, as it was.
     status = ExitStatus.INTERACTIVE if runner.status is ExitStatus.RUNNING else None

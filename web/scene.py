@@ -93,7 +93,7 @@ class Scene:
     def rebuild(self, runner) -> None:
         """A new runner (reset, controller or scenario change): same nodes, new sizes and counts."""
         t = np.arange(0.0, min(TRAJ_SECONDS, runner.duration) + TRAJ_DT / 2, TRAJ_DT)
-        self.configure(runner.scenario, runner.a.trajectory.sample(t).x, float(runner.a.quad.arm_length))
+        self.configure(runner.scenario, runner.schedule.trajectory.sample(t).x, float(runner.quad.arm_length))
 
     def configure(self, scenario, reference_points: np.ndarray, arm_length: float) -> None:
         """Sizes and counts from a scenario, the reference path as (m, 3) points, and the quadrotor's

@@ -36,8 +36,8 @@ def run_metrics_only(task: dict) -> dict:
         try:
             result = runner.run()
         finally:
-            runner.a.plant.close()
-        s = runner.a.scenario
+            runner.close()
+        s = runner.scenario
         summary = {"status": result.status.value, "reason": result.reason, "t_end": result.t_end,
                    "controller": s.controller.name, "scenario": s.name, "seed": s.seed, **result.metrics,
                    "wall_s": result.wall_s, "realtime_factor": result.realtime_factor}

@@ -43,7 +43,7 @@ def measure(duration: float, chunk: int = CHUNK_STEPS) -> dict:
     `chunk` control steps."""
     loop_runner, bare_runner, floor_runner, core_runner, compiled_runner = (
         make_runner(DEFAULT_SCENARIO, duration=duration, overrides=RATES) for _ in range(5))
-    plant, substeps = bare_runner.a.plant, bare_runner.substeps
+    plant, substeps = bare_runner.plant, bare_runner.substeps
     compiled = CompiledLoop(compiled_runner)
     layers = {"api_floor": api_floor(floor_runner), "core_loop": core_loop(core_runner), "compiled_loop": compiled.step}
     clock = time.perf_counter
@@ -73,12 +73,12 @@ def measure(duration: float, chunk: int = CHUNK_STEPS) -> dict:
     # The 1000-step blocks of references and disturbances each loop samples: their cost per step.
     times = np.arange(BLOCK_STEPS) * loop_runner.control_dt
     start = clock()
-    reference_rows(loop_runner.a.trajectory, times)
+    reference_rows(loop_runner.schedule.trajectory, times)
     references_s = clock() - start
-    loop_runner.a.disturbances.sample_rows(times)
+    loop_runner.schedule.disturbances.sample_rows(times)
     disturbances_s = clock() - start - references_s
     for runner in (loop_runner, bare_runner, floor_runner, core_runner, compiled_runner):
-        runner.a.plant.close()
+        runner.close()
     steps = loop_runner.k
     split = loop_runner.timings.as_dict()
     per_step = {k.replace("_s", "_us_per_control_step"): v / steps * 1e6 for k, v in split.items()}
@@ -179,7 +179,7 @@ def realistic_comparison(duration: float = 10.0, chunk: int = CHUNK_STEPS, echo=
                 wall[name] += clock() - start
     out: dict[str, dict[str, Any]] = {}
     for name, runner in runners.items():
-        runner.a.plant.close()
+        runner.close()
         steps = max(runner.k, 1)
         out[name] = {"rtf": runner.k * runner.control_dt / wall[name], "us_per_control_step": wall[name] / steps * 1e6,
                      "status": runner.status.value,
@@ -203,7 +203,7 @@ def solver_comparison(echo=print) -> list[dict]:
                          "controller.reference.payload_mass_kg": mass}
             runner = make_runner(DEFAULT_SCENARIO, duration=5.0, overrides=overrides)
             result = runner.run()
-            runner.a.plant.close()
+            runner.close()
             physics_us = result.timings.physics / (result.steps * runner.substeps) * 1e6
             rows.append({"solver": solver, "payload_kg": mass, "status": result.status.value,
                          "stretch_max_mm": result.metrics["cable_stretch_max_mm"],
@@ -229,7 +229,7 @@ def scale_benchmark(duration: float = 5.0, sweep_runs: int = 6, sweep_duration: 
     for n in (3, 6, 12):
         runner = make_runner(DEFAULT_SCENARIO, duration=duration, overrides={**RATES, "quadrotors.count": n})
         result = runner.run()
-        runner.a.plant.close()
+        runner.close()
         figures["closed_loop_rtf"][n] = result.realtime_factor
         figures["wall_s_per_sim_s"][n] = 1.0 / result.realtime_factor
         echo(f"  n = {n:2d}: closed loop {result.realtime_factor:5.2f} x real time ({result.status.value})")

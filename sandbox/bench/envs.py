@@ -47,7 +47,7 @@ def _single_rates(steps: int, duration: float) -> tuple[float, float]:
             env.step(zero)
         spent[0] += t1 - t0
         spent[1] += clock() - t1
-    runner.a.plant.close()
+    runner.close()
     env.close()
     return steps / spent[0], steps / spent[1]
 

@@ -41,7 +41,7 @@ with quiet_native_stdout():
 
 def pybullet_plant(runner: Runner) -> PyBulletPlant:
     """`runner`'s plant, which the API floor and the core loop need to be the PyBullet one."""
-    plant = runner.a.plant
+    plant = runner.plant
     if not isinstance(plant, PyBulletPlant):
         raise ValueError(f"the bench's layers are of the PyBullet world, not of {type(plant).__name__}")
     return plant
@@ -71,8 +71,8 @@ def core_loop(runner: Runner) -> Callable[[], None]:
     """One control step of the core loop: the plant's whole read-out, the reference row, the
     controller, and its thrust and moment held as they are. What the closed loop costs beyond this
     is the disturbances, the actuator, the divergence check, the log and the runner's glue."""
-    plant, controller, substeps, dt = pybullet_plant(runner), runner.a.controller, runner.substeps, runner.control_dt
-    schedule = Schedule(runner.a.trajectory, None, dt)
+    plant, controller, substeps, dt = pybullet_plant(runner), runner.controller, runner.substeps, runner.control_dt
+    schedule = Schedule(runner.schedule.trajectory, None, dt)
     steps = iter(range(runner.total_steps))
 
     def one_step() -> None:

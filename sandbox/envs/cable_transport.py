@@ -174,7 +174,7 @@ class CableTransportEnv(gym.Env):
                     break
                 runner.observe()
                 truth, k = runner.truth, runner.k
-                if self._stop_on_break and runner.a.plant.events:
+                if self._stop_on_break and runner.plant.events:
                     runner.step()  # the runner logs the state after the break, then stops
                     break
                 done = k >= runner.total_steps  # the state at the end of the last step: the runner checks no more
@@ -214,7 +214,7 @@ class CableTransportEnv(gym.Env):
     # ------------------------------------------------------------------ internals
     def _close_run(self):
         if self.runner is not None:
-            self.runner.a.plant.close()
+            self.runner.close()
         self.runner = None
 
     def _set_limits(self, a) -> None:
@@ -238,7 +238,7 @@ class CableTransportEnv(gym.Env):
 
     def _act(self, a: np.ndarray) -> None:
         mode = self.options.action
-        controller = self._run.a.controller
+        controller = self._run.controller
         if mode == "residual":
             assert isinstance(controller, GeometricController)  # _assemble accepts only the built-in ones
             np.multiply(a, self.residual_scale, out=controller.wrench_offset)

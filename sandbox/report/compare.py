@@ -39,7 +39,7 @@ def run_comparison(scenario, controllers: list[str], out: Path, overrides: dict 
         finally:
             if bar is not None:
                 bar.close()
-            runner.a.plant.close()
+            runner.close()
         runner.save(out / name)
         summaries[name] = json.loads((out / name / "metrics.json").read_text())
     write_report(out, summaries)

@@ -91,7 +91,7 @@ def closed_loop(scenario, duration_s: float | None = None, overrides: dict | Non
         try:
             result = runner.run()
         finally:
-            runner.a.plant.close()
+            runner.close()
         assert runner.log is not None  # a Runner logs unless told not to
         logs[name] = runner.log.channels()
         statuses[name] = {"status": result.status.value, "reason": result.reason, "t_end": result.t_end,

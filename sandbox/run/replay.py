@@ -97,7 +97,7 @@ def replay_events(run_dir: str | Path, progress=None) -> Replay:
                 if progress is not None and runner.k % PROGRESS_EVERY == 0:
                     progress(runner.k, last_step + 1)
     finally:
-        runner.a.plant.close()
+        runner.close()
     assert runner.log is not None  # make_runner logs
     replayed = runner.log.channels()
     # The saved rows start at log_start_s: find that row in the replay (the same window, when kept).

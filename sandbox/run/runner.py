@@ -166,6 +166,11 @@ class Runner:
         return self.a.controller
 
     @property
+    def quad(self):
+        """The vehicles' parameters read from the URDF (mass, inertia, arm, limits)."""
+        return self.a.quad
+
+    @property
     def tunables(self) -> TunableSet:
         """The runner's own tunables: a front end's pacing (the "pacing" stage of `apply_event`)."""
         return self.pacing
