@@ -62,6 +62,9 @@ class Runner:
         that, at most a chunk more): bounded memory for open-ended runs such as the web app's."""
         self.a = assembly
         s = assembly.scenario
+        # What a front end reads of the run (never writes): the scenario it was built from, the truth
+        # stage, the controller and the URDF's vehicle parameters.
+        self.scenario, self.plant, self.controller, self.quad = s, assembly.plant, assembly.controller, assembly.quad
         self.control_dt = 1.0 / s.rates.control_hz
         self.substeps = s.rates.physics_hz // s.rates.control_hz
         self.duration = float(duration_s if duration_s is not None else s.duration_s)
@@ -74,6 +77,7 @@ class Runner:
         sensors, estimator, actuator, aero = assembly.sensors, assembly.estimator, assembly.actuator, assembly.aerodynamics
         self.schedule = Schedule(assembly.trajectory, assembly.disturbances, self.control_dt)
         self.pacing = pacing_tunables({"speed": 1.0, "pause": 0.0})
+        self.tunables = self.pacing  # the runner's own tunables: the "pacing" stage of apply_event
         self.stages: dict[str, object] = {
             "plant": plant, "sensors": sensors, "estimator": estimator, "controller": controller,
             "delay": assembly.delay, "actuator": actuator, "aerodynamics": aero,
@@ -151,29 +155,6 @@ class Runner:
             parts.append(aero.wind.reshape(-1))
         parts.append(self.tunable_row)
         self._log_parts = tuple(parts)
-
-    @property
-    def scenario(self):
-        """The validated scenario this run was built from."""
-        return self.a.scenario
-
-    @property
-    def plant(self):
-        return self.a.plant
-
-    @property
-    def controller(self):
-        return self.a.controller
-
-    @property
-    def quad(self):
-        """The vehicles' parameters read from the URDF (mass, inertia, arm, limits)."""
-        return self.a.quad
-
-    @property
-    def tunables(self) -> TunableSet:
-        """The runner's own tunables: a front end's pacing (the "pacing" stage of `apply_event`)."""
-        return self.pacing
 
     def close(self) -> None:
         """Release the plant (PyBullet's physics client); the log and the result stay readable."""
