@@ -183,7 +183,8 @@ def _mass_lines(session: Session):
     def poll() -> None:
         st = session.state
         if st.payload_mass != last[0]:
-            lat = f" (queued -> applied {session.mass_latency_s[-1] * 1e3:.1f} ms)" if session.mass_latency_s else ""
+            lat = (f" (queued -> applied {session.mass_latency_s[-1] * 1e3:.1f} ms, "
+                   f"{session.mass_latency_steps[-1]} control steps)") if session.mass_latency_s else ""
             print(f"plant payload mass {st.payload_mass:.3f} kg at t = {st.t:.3f} s{lat}", flush=True)
             last[0] = st.payload_mass
 

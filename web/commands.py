@@ -31,18 +31,20 @@ class Commands:
     def __init__(self):
         self.lock = threading.RLock()  # the runners and the plants: held by whoever simulates
         self._qlock = threading.Lock()
-        self._queue: list[tuple[str, Any, float]] = []  # the value's type is the kind's
+        self._queue: list[tuple[str, Any, float, int]] = []  # the value's type is the kind's
         self.on_queued: Callable[[], None] | None = None  # wakes the simulating thread
-        self.mass_latency_s: deque = deque(maxlen=LATENCY_KEEP)
+        self.mass_latency_s: deque = deque(maxlen=LATENCY_KEEP)  # wall time from queued to applied
+        self.mass_latency_steps: deque = deque(maxlen=LATENCY_KEEP)  # control steps made meanwhile
+        self.steps_made = 0  # control steps of the runs so far, over every rebuild (the session counts)
 
     def _put(self, kind: str, value=None) -> None:
         with self._qlock:
-            self._queue.append((kind, value, time.perf_counter()))
+            self._queue.append((kind, value, time.perf_counter(), self.steps_made))
         if self.on_queued is not None:
             self.on_queued()
 
-    def take_commands(self) -> list[tuple[str, Any, float]]:
-        """Everything queued so far, oldest first: (kind, value, perf_counter when queued)."""
+    def take_commands(self) -> list[tuple[str, Any, float, int]]:
+        """Everything queued so far, oldest first: (kind, value, perf_counter and steps_made when queued)."""
         with self._qlock:
             cmds, self._queue = self._queue, []
         return cmds

@@ -116,7 +116,7 @@ class Session(Commands):
             rebuild = None  # the runs waiting to be built: {scenario, controller, compare, cell}
             steps = 0
             now = time.perf_counter()
-            for kind, value, queued in cmds:
+            for kind, value, queued, queued_step in cmds:
                 if kind in REBUILDS:
                     rebuild = rebuild or {"scenario": self.scenario_name, "controller": self.controller_name,
                                           "compare": self.compare_name, "cell": self.cell}
@@ -131,6 +131,7 @@ class Session(Commands):
                     self._apply_knob(*value)
                     if value[0] == "payload_mass":
                         self.mass_latency_s.append(now - queued)
+                        self.mass_latency_steps.append(self.steps_made - queued_step)
                 elif kind == "disturbance":
                     self._apply_disturbance(value)
                 elif kind == "speed":
@@ -176,6 +177,7 @@ class Session(Commands):
                 if not moved:
                     break
                 done += 1
+        self.steps_made += done
         for r, was in zip(lanes, was_running):
             if was and r.status in (ExitStatus.DIVERGED, ExitStatus.STOPPED):
                 who = f" [{r.scenario.controller.name}]" if len(lanes) > 1 else ""
