@@ -34,9 +34,9 @@ run: $(STAMP)
 browser-deps: $(TEST_STAMP)
 	command -v chromium >/dev/null || (apt-get update && DEBIAN_FRONTEND=noninteractive apt-get install -y chromium)
 
-# tests/unit and tests/integration run on every core; the browser tests measure latency (slider ->
-# plant <= 100 ms), so they run alone after the rest, where no test worker competes with the
-# simulation thread. First the static type check of sandbox/ and web/ (pyproject.toml [tool.mypy]).
+# tests/unit and tests/integration run on every core; the browser tests then run alone, since
+# Chromium's software renderer needs a core of its own to load its pages within the tests' waits.
+# First the static type check of sandbox/ and web/ (pyproject.toml [tool.mypy]).
 test: $(TEST_STAMP) browser-deps
 	$(PY) -m sandbox.warm
 	$(PY) -m mypy
