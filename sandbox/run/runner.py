@@ -29,7 +29,7 @@ from sandbox.config.scenario import log_every
 from sandbox.core.errors import ConfigError
 from sandbox.core.layout import Layout
 from sandbox.core.state import state_layout, state_views
-from sandbox.core.tunables import Tunable, TunableSet
+from sandbox.core.tunables import Tunable, TunableSet, slot_getter, slot_setter
 from sandbox.plant.inputs import payload_wrench, plant_wrenches, scaled_disturbances
 from sandbox.references import REFERENCE_LAYOUT
 from sandbox.run.assembly import Assembly
@@ -49,8 +49,8 @@ def pacing_tunables(values: dict[str, float]) -> TunableSet:
     """A front end's pacing, recorded in the log but outside the physics: the speed (0 = as fast
     as possible) and pause (1 = paused)."""
     def tunable(name: str, what: str) -> Tunable:
-        return Tunable(name, name, what, 0.0, math.inf, getter=lambda: values[name],
-                       setter=lambda v: values.__setitem__(name, v))
+        return Tunable(name, name, what, 0.0, math.inf, getter=slot_getter(values, name),
+                       setter=slot_setter(values, name))
     return TunableSet([tunable("speed", "simulated seconds per wall second; 0: as fast as possible"),
                        tunable("pause", "1: paused, 0: running")])
 
