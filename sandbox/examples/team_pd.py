@@ -18,7 +18,7 @@ import numpy as np
 from sandbox.core.conventions import E3, vee
 from sandbox.core.layout import Layout
 from sandbox.core.state import Command, state_views
-from sandbox.core.tunables import Tunable, TunableSet
+from sandbox.core.tunables import Tunable, TunableSet, slot_getter, slot_setter
 
 
 class TeamPDSettings(msgspec.Struct, forbid_unknown_fields=True, kw_only=True, frozen=True):
@@ -49,9 +49,9 @@ class TeamPDController:
         self.e_x = self.telemetry_layout.view(self.telemetry, "e_x")
         self.tunables = TunableSet([
             Tunable("kp", "kp", "position gain of every quadrotor (1/s^2)", 0.5, 50.0, unit="1/s^2",
-                    getter=lambda: self.gains["kp"], setter=lambda v: self.gains.__setitem__("kp", v)),
+                    getter=slot_getter(self.gains, "kp"), setter=slot_setter(self.gains, "kp")),
             Tunable("kd", "kd", "velocity gain of every quadrotor (1/s)", 0.5, 30.0, unit="1/s",
-                    getter=lambda: self.gains["kd"], setter=lambda v: self.gains.__setitem__("kd", v))])
+                    getter=slot_getter(self.gains, "kd"), setter=slot_setter(self.gains, "kd"))])
         self.reset()
 
     def reset(self) -> None:
