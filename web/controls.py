@@ -59,7 +59,7 @@ class KnobWidget:
         off = "" if knob.enabled else OFF
         self.slider = gui.add_slider(f"{knob.label}{' (log)' if knob.tunable.log else unit}", lo, hi,
                                      0.01 if knob.tunable.log else knob.step,
-                                     knob.to_slider(value if value is not None else knob.slider_range_values()[0]),
+                                     knob.to_slider(value if value is not None else knob.tunable.slider_range()[0]),
                                      marks=knob.slider_marks() or None, hint=knob.hint + off, disabled=not knob.enabled)
         with gui.add_form(None) as self.form:
             self.box = gui.add_text(f"{knob.label} ={unit}", fmt(value), disabled=not knob.enabled,

@@ -59,9 +59,6 @@ class Knob:
     def unit(self) -> str:
         return self.tunable.unit
 
-    def slider_range_values(self) -> tuple[float, float]:
-        return self.tunable.slider_range()
-
     def allowed(self) -> str:
         return self.tunable.allowed()
 
@@ -71,9 +68,9 @@ class Knob:
         return self.tunable.check(value)
 
     # The slider: positions are log10 of the value for a log knob, with the lowest position meaning
-    # 0 when the range starts at 0 (or allows it).
+    # 0 when the range starts at 0 (or allows it). The values it spans are the tunable's slider range.
     def slider_range(self) -> tuple[float, float]:
-        low, high = self.slider_range_values()
+        low, high = self.tunable.slider_range()
         if not self.tunable.log:
             return low, high
         hi = math.log10(high)
@@ -81,7 +78,7 @@ class Knob:
         return lo, hi
 
     def to_slider(self, value: float) -> float:
-        low, high = self.slider_range_values()
+        low, high = self.tunable.slider_range()
         if not self.tunable.log:
             return min(max(value, low), high)
         lo, hi = self.slider_range()
@@ -89,7 +86,7 @@ class Knob:
 
     def from_slider(self, position: float) -> float:
         """The value of a slider position; always allowed (the rounding of 10**k kept inside)."""
-        low, high = self.slider_range_values()
+        low, high = self.tunable.slider_range()
         if not self.tunable.log:
             return min(max(float(position), low), high)
         lo, _ = self.slider_range()
@@ -103,7 +100,7 @@ class Knob:
         if not self.tunable.log:
             return ()
         lo, hi = self.slider_range()
-        off = self.tunable.zero_allowed or self.slider_range_values()[0] <= 0.0
+        off = self.tunable.zero_allowed or self.tunable.slider_range()[0] <= 0.0
         return tuple((float(k), "off" if off and k == math.ceil(lo) and k == lo else f"1e{k}")
                      for k in range(math.ceil(lo), math.floor(hi) + 1))
 
