@@ -86,8 +86,8 @@ def core_loop(runner: Runner) -> Callable[[], None]:
 
 @jit
 def compiled_step(raw, rho, length, broken, state, ref, dt, params, p3, centers, inv_two_b2, ctrl_rho, p_pinv,
-                  internal_gain, normals, quad, mem3, W, delta_xi, R_c_prev, q_d_prev, wrench_offset, telemetry,
-                  f, M, dist_raw, scales, dist_row, f_lo, f_hi, m_max, table, applied, reduced, quad_aero, payload_aero,
+                  internal_gain, normals, quad, mem3, W, delta_xi, R_c_prev, q_d_prev, indi_mem, rotor_speeds, wrench_offset,
+                  telemetry, f, M, dist_raw, scales, dist_row, f_lo, f_hi, m_max, table, applied, reduced, quad_aero, payload_aero,
                   wrench, thrust, moment, limits, log_table, slot, t, parts):
     """The runner's step for the ideal stages, between the PyBullet calls, in the runner's order:
     read-out arithmetic, controller, scaled disturbances, actuator clip, body wrenches, divergence
@@ -97,7 +97,7 @@ def compiled_step(raw, rho, length, broken, state, ref, dt, params, p3, centers,
     n = rho.shape[0]
     fill_state(raw, rho, length, broken, state)
     control_step(state, ref, dt, params, p3, centers, inv_two_b2, ctrl_rho, p_pinv, internal_gain, normals, quad,
-                 mem3, W, delta_xi, R_c_prev, q_d_prev, wrench_offset, telemetry)
+                 mem3, W, delta_xi, R_c_prev, q_d_prev, indi_mem, rotor_speeds, wrench_offset, telemetry)
     x0, v0, R0, Omega0, x, v, R, Omega, q, omega = state_views(state, n)
     scaled_disturbances(dist_raw, scales, dist_row)
     wrench_step(f, M, f_lo, f_hi, m_max, table, applied, reduced)

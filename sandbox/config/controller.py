@@ -85,6 +85,17 @@ class CableGains(Strict, frozen=True):
     omega_feedforward: Literal["none", "difference"] = "none"
 
 
+class IndiConfig(Strict, frozen=True):
+    """The incremental law (`attitude.law: indi`; docs/reference/indi.md): M = M_f + J (alpha_d -
+    alpha_f), where alpha_d is the tilt-prioritized law's angular acceleration, alpha_f the
+    derivative of the body rates and M_f the moment the rotors give (from their measured speeds
+    through the URDF's rotor layout), both through one low-pass filter so that they stay in step
+    (Smeur, Chu & de Croon 2016)."""
+
+    # Cut-off of the second-order Butterworth low-pass on the body rates and on the rotors' moment.
+    filter_hz: Annotated[float, msgspec.Meta(gt=0, le=200)] = 20.0
+
+
 class AttitudeGains(Strict, frozen=True):
     """Lee 2010 attitude control of each quadrotor. Moments are J_i * (-kR e_R - kOmega e_Omega),
     so these gains are in 1/s^2 and 1/s and the same numbers suit any quadrotor inertia."""
@@ -95,7 +106,9 @@ class AttitudeGains(Strict, frozen=True):
     # Lee 2010 tracks Omega_c; on: from a first difference of R_c at the control rate.
     rate_feedforward: bool = False
     # `lee`: Lee 2010 on SO(3). `tilt_prioritized`: Brescianini & D'Andrea 2018, tilt before yaw.
-    law: Literal["lee", "tilt_prioritized"] = "tilt_prioritized"
+    # `indi`: the tilt-prioritized law's angular acceleration, reached incrementally (`indi` below).
+    law: Literal["lee", "tilt_prioritized", "indi"] = "tilt_prioritized"
+    indi: IndiConfig = IndiConfig()
     # Square-root shaping of large tilt/yaw errors (tilt_prioritized law): the fraction of the
     # actuator's angular acceleration M_max / J it plans to brake with; 0 = off (a plain PD law).
     brake_fraction: Annotated[float, msgspec.Meta(ge=0, le=1)] = 0.5

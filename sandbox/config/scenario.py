@@ -169,6 +169,7 @@ def validate_consistency(s: Scenario) -> None:
         raise ConfigError("wind.turbulence.advection_speed_mps", "needed when wind.mean_mps has no horizontal "
                           "part: the frozen turbulence field moves past at this speed (a number > 0 m/s)")
     _validate_sensing(s)
+    _validate_indi(s)
     _validate_randomize(s)
     _validate_log(s)
     points = s.cables.attachment_points_m
@@ -186,6 +187,7 @@ def _validate_sensing(s: Scenario) -> None:
     samples the truth once per control step, so nothing in between exists to be measured. Checked
     only with sensors on, so that the defaults never refuse a scenario that does not use them."""
     hz = s.rates.control_hz
+    _validate_rotor_speeds(s)
     if s.sensing.model == "ideal":
         if s.estimation.model != "ideal":
             raise ConfigError("estimation.model", f"'{s.estimation.model}' needs sensors (sensing.model "
@@ -206,6 +208,28 @@ def _validate_sensing(s: Scenario) -> None:
         raise ConfigError("estimation.translation.type", "with an IMU (sensing.model 'mocap_imu') the filter's "
                           "third state is the accelerometer offset; allowed: 'constant_acceleration'; got "
                           "'constant_velocity'")
+
+
+def _validate_indi(s: Scenario) -> None:
+    att = s.controller.attitude
+    nyquist = s.rates.control_hz / 2
+    if att.law == "indi" and not att.indi.filter_hz < nyquist:
+        raise ConfigError("controller.attitude.indi.filter_hz", f"must be below half of rates.control_hz "
+                          f"({nyquist:g} Hz); got {att.indi.filter_hz:g}")
+
+
+def _validate_rotor_speeds(s: Scenario) -> None:
+    rotor = s.sensing.rotor_speeds
+    if not rotor.enabled:
+        return
+    if s.actuation.model != "rotors":
+        raise ConfigError("sensing.rotor_speeds.enabled", "needs actuation.model 'rotors' (the 'wrench' actuator "
+                          "has no rotors to report); allowed here: false")
+    hz = s.rates.control_hz
+    if hz % rotor.rate_hz:
+        divisors = [d for d in range(1, hz + 1) if hz % d == 0][-12:]
+        raise ConfigError("sensing.rotor_speeds.rate_hz", f"must divide rates.control_hz ({hz}); allowed: "
+                          f"{', '.join(map(str, divisors))}; got {rotor.rate_hz}")
 
 
 def log_every(s: Scenario) -> int:

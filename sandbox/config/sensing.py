@@ -69,6 +69,18 @@ class AccelerometerConfig(Strict, frozen=True):
     initial_bias_std_mps2: Annotated[float, msgspec.Meta(ge=0, le=10)] = 0.196
 
 
+class RotorSpeedConfig(Strict, frozen=True):
+    """Each quadrotor's four rotor speeds as its ESCs report them (bidirectional DShot telemetry),
+    read every control_hz / rate_hz control steps and held in between: w_meas = w + sigma n, n ~
+    N(0, I_4), rad/s. Needs `actuation.model: rotors`. Off: a controller that asks for the rotor
+    speeds (`controller.attitude.law: indi`) reads the true ones. The default noise, 5 rad/s, is
+    about 0.6 % of the hover speed of urdf/quadrotor.urdf on the default rotors."""
+
+    enabled: bool = False
+    rate_hz: Rate = 500
+    noise_radps: Annotated[float, msgspec.Meta(ge=0, le=1000)] = 5.0
+
+
 class SensingConfig(Strict, frozen=True):
     # `mocap_imu`: motion capture, and an IMU (gyroscope and accelerometer) on every body, the payload
     # included; `mocap_gyro`: motion capture and a gyroscope on every quadrotor.
@@ -76,3 +88,4 @@ class SensingConfig(Strict, frozen=True):
     mocap: MocapConfig = MocapConfig()
     gyro: GyroConfig = GyroConfig()
     accelerometer: AccelerometerConfig = AccelerometerConfig()  # model mocap_imu only
+    rotor_speeds: RotorSpeedConfig = RotorSpeedConfig()  # with any model; needs actuation.model rotors

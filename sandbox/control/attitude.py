@@ -2,7 +2,7 @@
 
 The thrust vector u_i from the cable level fixes the desired body z axis b3c = u_i / |u_i|; a yaw
 direction b1d completes R_ci. Thrust is the projection f_i = u_i . R_i e3, so a tilted vehicle does
-not over-push while it turns. Two laws (`attitude.law`):
+not over-push while it turns. Three laws (`attitude.law`):
 - `lee`: Lee, Leok & McClamroch 2010 on SO(3): M = J (-kR e_R - kOmega e_Omega) + Omega x J Omega,
   e_R = (R_c^T R - R^T R_c)^vee / 2. Its e_R shrinks again past 90 deg of error and mixes tilt and
   yaw in one vector.
@@ -12,6 +12,9 @@ not over-push while it turns. Two laws (`attitude.law`):
       M = J (kR_xy theta_xy + kR_z theta_z - kOmega e_Omega) + Omega x J Omega,
   theta_xy = 2 (q_xy,x, q_xy,y, 0), theta_z = 2 (0, 0, q_z,z); for small errors this is `lee` with
   kR_xy = kR_z = kR. The thrust direction is recovered by the shortest tilt whatever the yaw error.
+- `indi`: the same angular acceleration alpha_d = kR theta_xy + kR theta_z - kOmega e_Omega, reached
+  incrementally from the measured one, M = M_f + J (alpha_d - alpha_f) (indi.py), so that a moment
+  the model leaves out is cancelled at the rate of the filter instead of leaving an attitude error.
 The commanded angular velocity Omega_c is zero unless `attitude.rate_feedforward` (then from a
 first difference of R_c, Lee 2010). With `attitude.brake_fraction` > 0 the tilt-prioritized law
 shapes large errors by the square-root law of `braking_rate`, so that the moment it asks for to
@@ -31,6 +34,7 @@ import math
 
 import numpy as np
 
+from sandbox.control import indi
 from sandbox.core.jit import jit
 from sandbox.control.linalg import cross, mat_t_mat, mat_t_vec, mat_vec, vee_antisym
 from sandbox.control.slots import Slots
@@ -46,6 +50,9 @@ RATE_FF = _params.next()  # 1: Omega_c from the first difference of R_c
 DT_ATT = _params.next()  # s, the control step
 BRAKE_FRACTION = _params.next()  # the square-root shaping's share of the actuator (0 = off)
 MAX_AXIS_RATE = _params.next()  # rad/s, how fast the commanded thrust axis may turn (0 = off)
+LAW_INDI = _params.next()  # 1: indi (the tilt-prioritized law's acceleration, reached incrementally)
+INDI_ROTORS = _params.next()  # 1: M_f from the rotor speeds; 0: from the last command (indi.py)
+INDI_FILTER = _params.take(indi.N_COEFFICIENTS)  # the low-pass of indi.py
 N_ATTITUDE_PARAMS = _params.count
 # ---- per-quadrotor columns of the quadrotor parameter table quad[i, ...]; x, y, z consecutive
 _columns = Slots()
@@ -61,6 +68,7 @@ M_MAX_X = _columns.take(3)  # N m, the moment limits per body axis
 M_MAX_Y, M_MAX_Z = M_MAX_X + 1, M_MAX_X + 2
 MASS = _columns.next()  # kg, m_i
 ML = _columns.next()  # kg m, m_i l_i
+G_ROTORS = _columns.take(12)  # indi: the (3, 4) map from squared rotor speeds to the body moment, row-major
 N_QUAD_PARAMS = _columns.count
 
 
@@ -189,10 +197,11 @@ def saturate(f, M, qp, vector):
 
 
 @jit
-def attitude_control(u, R, Omega, quad, ap, R_c_prev):
+def attitude_control(u, R, Omega, quad, ap, R_c_prev, indi_mem, rotor_speeds):
     """Thrust f_i (n,), moment M_i (n, 3), attitude error e_Ri (n, 3) and a saturation flag (n,)
     for every quadrotor. R_c_prev (n, 3, 3) holds the last R_c for the rate feed-forward (updated
-    in place; all zeros means none yet)."""
+    in place; all zeros means none yet). The indi law reads and updates indi_mem (n, indi.N_ROWS,
+    3) and reads rotor_speeds (n, 4), the latest telemetry; the other laws touch neither."""
     n = u.shape[0]
     b1d = np.array([ap[YAW_COS], ap[YAW_SIN], 0.0])
     thrust = np.empty(n)
@@ -222,13 +231,24 @@ def attitude_control(u, R, Omega, quad, ap, R_c_prev):
             R_c_prev[i] = R_c
         kR = qp[KR_X:KR_Z + 1]
         kOm = qp[KOM_X:KOM_Z + 1]
-        if ap[LAW_TILT] != 0.0:
+        if ap[LAW_TILT] != 0.0 or ap[LAW_INDI] != 0.0:
             theta_xy, theta_z = tilt_yaw_errors(R[i], R_c)
             if ap[BRAKE_FRACTION] > 0.0:  # square-root shaping of the tilt and yaw errors, each on its own
                 brake = ap[BRAKE_FRACTION]
                 theta_xy = shaped_error(theta_xy, kR[0] / kOm[0], brake * min(qp[M_MAX_X] / J[0], qp[M_MAX_Y] / J[1]))
                 theta_z = shaped_error(theta_z, kR[2] / kOm[2], brake * qp[M_MAX_Z] / J[2])
-            M = J * (kR * theta_xy + kR * theta_z - kOm * e_Om) + gyro
+            alpha_d = kR * theta_xy + kR * theta_z - kOm * e_Om
+            if ap[LAW_INDI] != 0.0:  # M_c = M_f + J (alpha_d - alpha_f), indi.py
+                mem = indi_mem[i]
+                if ap[INDI_ROTORS] != 0.0:
+                    applied = indi.rotor_moment(qp[G_ROTORS:G_ROTORS + 12].reshape(3, 4), rotor_speeds[i])
+                else:
+                    applied = mem[indi.LAST_MOMENT].copy()
+                alpha_f, M_f = indi.filtered_feedback(Om, applied, mem, ap[INDI_FILTER:INDI_FILTER + indi.N_COEFFICIENTS],
+                                                      J, ap[DT_ATT])
+                M = M_f + J * (alpha_d - alpha_f)
+            else:
+                M = J * alpha_d + gyro
         else:
             M = J * (-kR * e_R[i] - kOm * e_Om) + gyro
         f = u[i, 0] * R[i, 0, 2] + u[i, 1] * R[i, 1, 2] + u[i, 2] * R[i, 2, 2]  # u . R e3
@@ -237,4 +257,6 @@ def attitude_control(u, R, Omega, quad, ap, R_c_prev):
             saturated[i] = 1.0 if sat else 0.0
         thrust[i] = f
         moment[i] = M
+        if ap[LAW_INDI] != 0.0:
+            indi_mem[i, indi.LAST_MOMENT] = M
     return thrust, moment, e_R, saturated

@@ -6,7 +6,8 @@ derived from the gains it does give and from the controller's own model.
 - `dead_zone_levels`: the Lyapunov levels below which the estimate and weight laws stop;
 - `mass_rates`: eta_m per axis (Eq. 9);
 - `network_rings`, `network_layout`: the RBF centres and widths (Eq. 5);
-- `allocation_bounds`: the bounded allocation's tensions, cone and weights.
+- `allocation_bounds`: the bounded allocation's tensions, cone and weights;
+- `butterworth_biquad`: the indi law's low-pass (indi.py).
 
 Each rule's evidence is in docs/results/reproduction.md. Everything here runs once, when a controller is
 built; nothing is compiled.
@@ -134,3 +135,49 @@ def allocation_bounds(alloc, model, reference_mass: float) -> np.ndarray:
     bounds[allocation.MOMENT_WEIGHT] = 1.0 / max(radius, 1e-3) ** 2
     bounds[allocation.VERTICAL_WEIGHT] = alloc.vertical_weight
     return bounds
+
+
+def butterworth_biquad(cutoff_hz: float, dt: float) -> np.ndarray:
+    """[b0, b1, b2, a1, a2] of the second-order Butterworth low-pass at cutoff_hz for the sample
+    period dt, by the bilinear transform prewarped at the cut-off: H(z) = (b0 + b1 z^-1 + b2 z^-2) /
+    (1 + a1 z^-1 + a2 z^-2), unit gain at zero frequency (docs/reference/indi.md)."""
+    nyquist = 0.5 / dt
+    if not 0.0 < cutoff_hz < nyquist:
+        raise ValueError(f"the cut-off {cutoff_hz} Hz must lie in (0, {nyquist:g}) Hz, below half the control rate")
+    k = math.tan(math.pi * cutoff_hz * dt)
+    norm = 1.0 / (1.0 + math.sqrt(2.0) * k + k * k)
+    b0 = k * k * norm
+    return np.array([b0, 2.0 * b0, b0, 2.0 * (k * k - 1.0) * norm, (1.0 - math.sqrt(2.0) * k + k * k) * norm])
+
+
+def attitude_loop_margins(kR: float, kOmega: float, motor_tau_s: float, delay_s: float) -> tuple[float, float, float]:
+    """(crossover rad/s, phase margin deg, gain margin dB) of one axis of the attitude loop
+
+        L(s) = (kR + kOmega s) e^(-s delay) / (s^2 (1 + motor_tau s)),
+
+    the loop the PD law's angular acceleration closes through a first-order motor lag and a pure
+    delay. Under the indi law with its filters in step this is the whole loop, whatever the
+    filter (docs/reference/indi.md); under the other laws it is the loop of an exact model. A
+    negative phase margin is an unstable loop; the gain margin is inf when the phase never
+    reaches -180 deg."""
+    def gain(w: float) -> float:
+        return math.hypot(kR, kOmega * w) / (w * w * math.hypot(1.0, motor_tau_s * w))
+
+    def phase_above_minus_pi(w: float) -> float:  # arg L + pi, unwrapped
+        return math.atan2(kOmega * w, kR) - w * delay_s - math.atan(motor_tau_s * w)
+
+    def bisect(above, lo: float, hi: float) -> float:  # in log w, `above` true at lo and false at hi
+        for _ in range(200):
+            mid = math.sqrt(lo * hi)
+            lo, hi = (mid, hi) if above(mid) else (lo, mid)
+        return math.sqrt(lo * hi)
+
+    crossover = bisect(lambda w: gain(w) > 1.0, 1e-3, 1e6)  # |L| falls monotonically in w
+    phase_margin = math.degrees(phase_above_minus_pi(crossover))
+    # the phase first reaches -180 deg past the peak of the lead kOmega s + kR gives
+    grid = np.geomspace(1e-2, 1e6, 4000)
+    peak = float(grid[int(np.argmax([phase_above_minus_pi(w) for w in grid]))])
+    if phase_above_minus_pi(1e6) > 0.0:
+        return crossover, phase_margin, math.inf
+    w180 = bisect(lambda w: phase_above_minus_pi(w) > 0.0, peak, 1e6)
+    return crossover, phase_margin, -20.0 * math.log10(gain(w180))

@@ -24,7 +24,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from sandbox.control.allocation import allocate
-from sandbox.control.attitude import MASS, ML, attitude_control
+from sandbox.control.attitude import LAW_INDI, MASS, ML, attitude_control
+from sandbox.control.indi import DISTURBANCE, N_ROWS as N_INDI_ROWS
 from sandbox.control.cable import G_CABLE, attachment_acceleration, thrust_vectors
 from sandbox.control.design import (HORIZONTAL_ETA_M, RULE_WIDTH, allocation_bounds, mass_rates,  # noqa: F401
                                     network_rings)  # re-exported: modules read the rules from here
@@ -50,11 +51,15 @@ class ControllerModel:
     thrust_min: float = 0.0  # N, per quadrotor: the actuator the controller plans for
     thrust_max: float = math.inf
     moment_max: tuple = (math.inf, math.inf, math.inf)  # N m, body axes
+    # (3, 4): the body moment of the squared rotor speeds (the URDF's rotor layout and the rotors'
+    # k_f, k_m); None without rotors. The indi law reads it (indi.py).
+    rotor_moment_map: np.ndarray | None = None
 
 
-def telemetry_layout(n: int) -> Layout:
-    """What the controller logs every control step (docs/reference/log-format.md)."""
-    return Layout([
+def telemetry_layout(n: int, incremental: bool = False) -> Layout:
+    """What the controller logs every control step (docs/reference/log-format.md); `incremental`:
+    with the indi law's moment estimate (last, so the other fields keep their places)."""
+    fields = [
         ("F_d", (3,)), ("M_d", (3,)),  # payload wrench, world / payload body frame (Eqs. 13-14)
         ("e_x0", (3,)), ("e_v0", (3,)), ("e_R0", (3,)), ("e_Omega0", (3,)),  # Notation 1
         ("mu_d", (n, 3)),  # desired cable forces on the payload, world (Eq. 3)
@@ -69,12 +74,15 @@ def telemetry_layout(n: int) -> Layout:
         ("q_d", (n, 3)),  # commanded cable directions (after the cable level's rate limit), world
         ("adaptation_gated", ()),  # 1 when the gate stopped the estimate and weight laws this step
         ("hedge_e_x0", (3,)), ("hedge_e_R0", (3,)),  # the hedge's position and attitude error states
-    ])
+    ]
+    if incremental:
+        fields.append(("indi_disturbance", (n, 3)))  # J alpha_f - M_f per quadrotor, body frame (indi.py)
+    return Layout(fields)
 
 
 # Where each telemetry field starts, (a, b) for a + b n (state.field_starts): control_step writes
 # every field at its layout's offset, as module-level constants numba compiles in.
-_TELEMETRY_STARTS = field_starts(telemetry_layout)
+_TELEMETRY_STARTS = field_starts(lambda n: telemetry_layout(n, incremental=True))
 OUT_F_D = _TELEMETRY_STARTS["F_d"]
 OUT_M_D = _TELEMETRY_STARTS["M_d"]
 OUT_E_X0 = _TELEMETRY_STARTS["e_x0"]
@@ -100,7 +108,8 @@ OUT_Q_D = _TELEMETRY_STARTS["q_d"]
 OUT_GATED = _TELEMETRY_STARTS["adaptation_gated"]
 OUT_HEDGE_X = _TELEMETRY_STARTS["hedge_e_x0"]
 OUT_HEDGE_R = _TELEMETRY_STARTS["hedge_e_R0"]
-assert len(_TELEMETRY_STARTS) == 25, "every telemetry field needs its constant and its write in control_step"
+OUT_INDI = _TELEMETRY_STARTS["indi_disturbance"]  # written only under the indi law
+assert len(_TELEMETRY_STARTS) == 26, "every telemetry field needs its constant and its write in control_step"
 
 
 @jit
@@ -120,10 +129,10 @@ def put_rows(out, at, n, values):
 
 @jit
 def control_step(state, ref, dt, params, p3, centers, inv_two_b2, rho, p_pinv, internal_gain, normals, quad,
-                 mem3, W, delta_xi, R_c_prev, q_d_prev, wrench_offset, out):
+                 mem3, W, delta_xi, R_c_prev, q_d_prev, indi_mem, rotor_speeds, wrench_offset, out):
     """One control step of the four levels; writes the telemetry row `out` (telemetry_layout).
     wrench_offset (6,) is added to {F_d, M_d} before the allocation: a residual from outside
-    (a learning agent), zero otherwise."""
+    (a learning agent), zero otherwise. indi_mem and rotor_speeds: the indi law's (attitude.py)."""
     n = rho.shape[0]
     x0, v0, R0, Omega0, x, v, R, Omega, q, omega = state_views(state, n)
     tension = tension_view(state, n)
@@ -142,7 +151,8 @@ def control_step(state, ref, dt, params, p3, centers, inv_two_b2, rho, p_pinv, i
     wrench_deficit(R0, F_d, M_d, mu_d, rho, bound_active, mem3)  # read by the next step's hedge and gate
     a = attachment_acceleration(R0, Omega0, a_d, Om_dot_ref, rho, cp[G_CABLE])  # Eq. 2
     u, e_q, q_d = thrust_vectors(mu_d, q, omega, a, quad[:, MASS], quad[:, ML], cp, q_d_prev)  # Lee 2018
-    thrust, moment, e_Ri, saturated = attitude_control(u, R, Omega, quad, ap, R_c_prev)  # Lee 2010 / B&D 2018
+    thrust, moment, e_Ri, saturated = attitude_control(u, R, Omega, quad, ap, R_c_prev, indi_mem,
+                                                       rotor_speeds)  # Lee 2010 / B&D 2018 / INDI
 
     lower = bound_active
     for i in range(n):
@@ -174,6 +184,8 @@ def control_step(state, ref, dt, params, p3, centers, inv_two_b2, rho, p_pinv, i
     out[field_start(OUT_GATED, n)] = mem3[GATE, GATE_GATED]
     put(out, OUT_HEDGE_X, n, mem3[HEDGE_X])
     put(out, OUT_HEDGE_R, n, mem3[HEDGE_R])
+    if ap[LAW_INDI] != 0.0:
+        put_rows(out, OUT_INDI, n, indi_mem[:, DISTURBANCE])
 
 
 @jit
@@ -205,7 +217,11 @@ class GeometricController:
         self.model = model
         self.n = n = model.rho.shape[0]
         self.dt = float(control_dt)
-        self.telemetry_layout = telemetry_layout(n)
+        self.incremental = cfg.attitude.law == "indi"
+        # The indi law reads the rotor speeds when the model knows the rotors (observe_rotor_speeds).
+        self.needs_rotor_speeds = self.incremental and model.rotor_moment_map is not None
+        self.rotor_speeds = np.zeros((n, 4))
+        self.telemetry_layout = telemetry_layout(n, self.incremental)
         self.telemetry = np.zeros(self.telemetry_layout.size)
         self.command = Command.from_telemetry(self.telemetry, self.telemetry_layout)
         self._build_parameters()
@@ -232,6 +248,7 @@ class GeometricController:
         self.delta_xi = np.zeros((n, 3))
         self.R_c_prev = np.zeros((n, 3, 3))
         self.q_d_prev = np.zeros((n, 3))
+        self.indi_mem = np.zeros((n, N_INDI_ROWS, 3))
         # A residual payload wrench [F (world, N), M (payload body, N m)] added to the first level's
         # output each step; set it in place (a residual policy does); zero is the controller itself.
         self.wrench_offset = np.zeros(6)
@@ -242,8 +259,13 @@ class GeometricController:
         (sandbox.references.REFERENCE_LAYOUT). Writes `telemetry` and returns the command views."""
         control_step(state, ref, self.dt, self.params, self.p3, self.centers, self.inv_two_b2, self.rho, self.p_pinv,
                      self.internal_gain, self.normals, self.quad, self.mem3, self.W, self.delta_xi, self.R_c_prev,
-                     self.q_d_prev, self.wrench_offset, self.telemetry)
+                     self.q_d_prev, self.indi_mem, self.rotor_speeds, self.wrench_offset, self.telemetry)
         return self.command
+
+    def observe_rotor_speeds(self, speeds: np.ndarray) -> None:
+        """The rotor speeds (n, 4) rad/s the indi law reads at the next `update` (the telemetry of
+        this step); copied."""
+        self.rotor_speeds[:] = speeds
 
     def kernel_arguments(self) -> tuple:
         """The arrays `update` passes to `control_step` after (state, ref), in its order, for a caller
@@ -252,7 +274,7 @@ class GeometricController:
         after a reset."""
         return (self.dt, self.params, self.p3, self.centers, self.inv_two_b2, self.rho, self.p_pinv,
                 self.internal_gain, self.normals, self.quad, self.mem3, self.W, self.delta_xi, self.R_c_prev,
-                self.q_d_prev, self.wrench_offset, self.telemetry)
+                self.q_d_prev, self.indi_mem, self.rotor_speeds, self.wrench_offset, self.telemetry)
 
     # ------------------------------------------------------------------ live tuning
     def _declare_tunables(self) -> TunableSet:

@@ -18,9 +18,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sandbox.control import allocation, attitude, cable, first_level
-from sandbox.control.design import (allocation_bounds, dead_zone_levels, lyapunov_matrix, mass_rates,
-                                    network_layout)
+from sandbox.control import allocation, attitude, cable, first_level, indi
+from sandbox.control.design import (allocation_bounds, butterworth_biquad, dead_zone_levels, lyapunov_matrix,
+                                    mass_rates, network_layout)
 from sandbox.control.first_level import (ADAPT_ON, DEAD_ZONE_ON, DZ_R, DZ_X, ETA_J, ETA_M, FREEZE_SATURATED,
                                          G, GAMMA_R, GAMMA_X, GATE_HOLD, GATE_HOLDS_OUTPUT, GATE_ON,
                                          GATE_TENSION, GYROSCOPIC, HARD_BOUND, HEDGE_ON, H_R0, H_X0, H_XI,
@@ -59,7 +59,7 @@ def pack(cfg, model, control_dt: float, adaptive: bool) -> KernelParameters:
     params = np.zeros(N_PARAMS)
     first_level_scalars(params[FIRST_LEVEL_AT:CABLE_AT], cfg, model, control_dt, adaptive)
     cable_scalars(params[CABLE_AT:ATTITUDE_AT], cfg, model, control_dt)
-    attitude_scalars(params[ATTITUDE_AT:ALLOCATION_AT], cfg, control_dt)
+    attitude_scalars(params[ATTITUDE_AT:ALLOCATION_AT], cfg, control_dt, model.rotor_moment_map is not None)
     params[ALLOCATION_AT:N_PARAMS] = allocation_bounds(cfg.allocation, model, cfg.reference.payload_mass_kg)
     centers, widths = network_layout(cfg)
     p_pinv, internal_gain, normals = allocation_matrices(cfg.allocation, model)
@@ -120,8 +120,9 @@ def cable_scalars(cp: np.ndarray, cfg, model, control_dt: float) -> None:
     cp[cable.DT_CABLE] = control_dt
 
 
-def attitude_scalars(ap: np.ndarray, cfg, control_dt: float) -> None:
-    """The attitude level's scalars (attitude.YAW_COS ...) into `ap`."""
+def attitude_scalars(ap: np.ndarray, cfg, control_dt: float, rotors: bool) -> None:
+    """The attitude level's scalars (attitude.YAW_COS ...) into `ap`; `rotors`: the model knows the
+    rotors' moment map, so the indi law reads the rotor speeds (otherwise its last command)."""
     att = cfg.attitude
     yaw = math.radians(att.yaw_deg)
     ap[attitude.YAW_COS], ap[attitude.YAW_SIN] = math.cos(yaw), math.sin(yaw)
@@ -131,6 +132,10 @@ def attitude_scalars(ap: np.ndarray, cfg, control_dt: float) -> None:
     ap[attitude.RATE_FF], ap[attitude.DT_ATT] = float(att.rate_feedforward), control_dt
     ap[attitude.BRAKE_FRACTION] = att.brake_fraction
     ap[attitude.MAX_AXIS_RATE] = att.max_axis_rate
+    ap[attitude.LAW_INDI] = float(att.law == "indi")
+    ap[attitude.INDI_ROTORS] = float(att.law == "indi" and rotors)
+    at = attitude.INDI_FILTER
+    ap[at:at + indi.N_COEFFICIENTS] = butterworth_biquad(att.indi.filter_hz, control_dt)
 
 
 def quadrotor_table(att, model) -> np.ndarray:
@@ -144,6 +149,8 @@ def quadrotor_table(att, model) -> np.ndarray:
     quad[:, attitude.M_MAX_X:attitude.M_MAX_Z + 1] = model.moment_max
     quad[:, attitude.MASS] = model.quad_mass
     quad[:, attitude.ML] = model.quad_mass * model.cable_length
+    if model.rotor_moment_map is not None:
+        quad[:, attitude.G_ROTORS:attitude.G_ROTORS + 12] = np.asarray(model.rotor_moment_map, dtype=float).reshape(12)
     return quad
 
 

@@ -114,6 +114,17 @@ class Controller(Protocol):
 
 
 @runtime_checkable
+class RotorTelemetry(Protocol):
+    """Each quadrotor's rotor speeds as its ESCs report them (sandbox/sensing/rotor_speeds.py)."""
+
+    tunables: TunableSet
+
+    def measure(self, k: int, speeds: np.ndarray) -> np.ndarray:
+        """The reading (n, 4) rad/s held at control step k, from the true speeds (n, 4)."""
+        ...
+
+
+@runtime_checkable
 class CommandDelay(Protocol):
     """Commands reach the actuators a fixed number of control steps late."""
 
@@ -185,7 +196,7 @@ class Reference(Protocol):
 
 STAGES: dict[str, type] = {"plant": Plant, "sensors": Sensors, "estimator": Estimator, "controller": Controller,
                            "delay": CommandDelay, "actuator": Actuators, "aerodynamics": Aerodynamics,
-                           "disturbances": Disturbances, "trajectory": Reference}
+                           "disturbances": Disturbances, "trajectory": Reference, "rotor_telemetry": RotorTelemetry}
 
 
 def conformance(stage: object, protocol: type) -> list[str]:

@@ -17,7 +17,7 @@ from sandbox.control.geometric import ControllerModel
 from sandbox.control.registry import build_controller
 from sandbox.core.conventions import E3, STANDARD_GRAVITY, cross
 from sandbox.core.protocols import (Actuators, Aerodynamics, CommandDelay, Controller, Disturbances, Estimator, Plant,
-                                     Reference, Sensors)
+                                     Reference, RotorTelemetry, Sensors)
 from sandbox.disturbances import build_disturbances
 from sandbox.plant.spec import InitialState, PlantSpec
 from sandbox.plant.urdf_params import QuadrotorParams, read_quadrotor, resolve_urdf
@@ -81,6 +81,7 @@ class Assembly:
     sensors: Sensors | None = None  # sandbox.sensing; None: the controller reads the truth
     estimator: Estimator | None = None  # sandbox.estimation; None with no sensors
     delay: CommandDelay | None = None  # sandbox.actuation.delay; None: no command delay
+    rotor_telemetry: RotorTelemetry | None = None  # sandbox.sensing.rotor_speeds; None: off
 
 
 def build_plant(s: Scenario, quad: QuadrotorParams, rho, lengths, x0, R0):
@@ -107,13 +108,22 @@ def build_plant(s: Scenario, quad: QuadrotorParams, rho, lengths, x0, R0):
 
 def controller_model(s: Scenario, quad: QuadrotorParams, rho, lengths, limits) -> ControllerModel:
     """The controller's knowledge: the URDF's vehicle, the scenario's cables, and the limits of the
-    actuator it commands (the URDF's box for `wrench`, the rotors' physical ones for `rotors`)."""
+    actuator it commands (the URDF's box for `wrench`, the rotors' physical ones for `rotors`); with
+    rotors, the moment of their squared speeds (the URDF's rotor layout, the scenario's k_f, k_m)."""
     n = s.quadrotors.count
     thrust_min, thrust_max, moment_max = limits
+    moment_map = None
+    if s.actuation.model == "rotors":
+        from sandbox.actuation.layout import read_rotor_layout
+        from sandbox.actuation.mixer import allocation_matrix
+
+        rotors = s.actuation.rotors
+        layout = read_rotor_layout(resolve_urdf(s.quadrotors.urdf, "quadrotors.urdf"))
+        moment_map = allocation_matrix(layout, rotors.k_f_Ns2, rotors.k_m_Nms2)[1:]
     return ControllerModel(rho=rho, cable_length=lengths, quad_mass=np.full(n, quad.mass),
                            quad_inertia=np.tile(quad.inertia_diag, (n, 1)), gravity=s.plant.gravity_mps2,
                            thrust_min=float(thrust_min), thrust_max=float(thrust_max),
-                           moment_max=tuple(float(m) for m in moment_max))
+                           moment_max=tuple(float(m) for m in moment_max), rotor_moment_map=moment_map)
 
 
 def build_actuator_stage(s: Scenario, quad: QuadrotorParams):
@@ -163,5 +173,12 @@ def assemble(s: Scenario) -> Assembly:
         from sandbox.actuation.delay import CommandDelay
 
         delay = CommandDelay(s.delay.steps, plant.rest_thrust, np.zeros((s.quadrotors.count, 3)))
+    telemetry = None
+    if s.sensing.rotor_speeds.enabled:
+        from sandbox.sensing.rotor_speeds import RotorSpeedSensor
+
+        rs = s.sensing.rotor_speeds
+        telemetry = RotorSpeedSensor(s.quadrotors.count, s.rates.control_hz, rs.rate_hz, rs.noise_radps, s.seed)
     return Assembly(s, plant, controller, trajectory, disturbances, quad, rho, lengths, actuator=actuator,
-                    aerodynamics=build_aero_stage(s), sensors=sensors, estimator=estimator, delay=delay)
+                    aerodynamics=build_aero_stage(s), sensors=sensors, estimator=estimator, delay=delay,
+                    rotor_telemetry=telemetry)

@@ -81,7 +81,7 @@ class Runner:
         self.stages: dict[str, object] = {
             "plant": plant, "sensors": sensors, "estimator": estimator, "controller": controller,
             "delay": assembly.delay, "actuator": actuator, "aerodynamics": aero,
-            "disturbances": assembly.disturbances, "pacing": self}
+            "disturbances": assembly.disturbances, "rotor_telemetry": assembly.rotor_telemetry, "pacing": self}
         rotors = actuator.rotor_speeds is not None
         self.layouts = {
             "time": Layout([("t", ())]),
@@ -142,6 +142,11 @@ class Runner:
         self._seen = self.truth
         # The phases' variants, chosen once.
         self._measure = sensors is not None
+        # A controller that reads the rotor speeds (the indi law) is handed them before each update:
+        # the ESC telemetry's reading, or the true speeds without it.
+        self._feed_rotors = None
+        if getattr(controller, "needs_rotor_speeds", False) and actuator.rotor_speeds is not None:
+            self._feed_rotors = controller.observe_rotor_speeds  # type: ignore[attr-defined]
         self._drive = self._drive_payload if plant.drives == "payload" else self._drive_quadrotors
         parts = [self.truth, self._ref, controller.telemetry, self.applied_thrust, self.applied_moment.reshape(-1),
                  self._mass, self.dist_row, plant.taut, plant.broken]
@@ -195,6 +200,12 @@ class Runner:
     def decide(self, seen: np.ndarray, ref: np.ndarray):
         """The controller's command from what it reads; the estimator is told the thrusts."""
         a = self.a
+        if self._feed_rotors is not None:
+            speeds = a.actuator.rotor_speeds
+            assert speeds is not None  # fed only with rotors (__init__)
+            if a.rotor_telemetry is not None:
+                speeds = a.rotor_telemetry.measure(self.k, speeds)
+            self._feed_rotors(speeds)
         command = a.controller.update(self.t, seen, ref)
         if a.estimator is not None:
             a.estimator.observe_command(command.thrust)

@@ -15,6 +15,7 @@ SENSING = 0x53454E53  # "SENS"
 MOCAP_ID = 1
 GYRO_ID = 2
 ACCELEROMETER_ID = 3
+ROTOR_SPEED_ID = 4
 
 
 def sensor_rng(seed: int, sensor_id: int) -> np.random.Generator:

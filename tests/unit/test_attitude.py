@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from sandbox.control import attitude
+from sandbox.control import attitude, indi
 from sandbox.core.conventions import expm_so3, rot_x, rot_z, rotation_angle
 from sandbox.plant.urdf_params import read_quadrotor, resolve_urdf
 
@@ -33,7 +33,8 @@ class AttitudeControl:
 
     def control(self, i, u, R, Omega):
         f, M, e_R, _ = attitude.attitude_control(np.asarray(u, dtype=float)[None], np.asarray(R, dtype=float)[None],
-                                                 np.asarray(Omega, dtype=float)[None], self.quad, self.ap, self.R_c_prev)
+                                                 np.asarray(Omega, dtype=float)[None], self.quad, self.ap, self.R_c_prev,
+                                                 np.zeros((1, indi.N_ROWS, 3)), np.zeros((1, 4)))
         return f[0], M[0], e_R[0]
 
 

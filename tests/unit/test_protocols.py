@@ -27,6 +27,7 @@ BUILDS = {
     "slack cables": {"cables.model": "slack"},
     "adaptive-neuro": {"controller.name": "adaptive_neuro"},
     "team_pd": {"controller.name": "team_pd"},
+    "indi, rotor telemetry": {**REALISTIC, "controller.attitude.law": "indi", "sensing.rotor_speeds.enabled": True},
     "circle": {"trajectory": {"type": "circle", "center_m": [0, 0, 1.5], "radius_m": 1.0, "period_s": 10}},
 }
 
@@ -62,6 +63,7 @@ def test_the_kinds_each_build_covers(assemblies):
     assert kinds["actuator"] == {"WrenchActuator", "RotorActuator"}
     assert kinds["controller"] == {"GeometricController", "AdaptiveNeuroController", "TeamPDController"}
     assert {"Sensors", "CommandDelay", "Aerodynamics", "DisturbanceSource", "Trajectory"} <= set().union(*kinds.values())
+    assert kinds["rotor_telemetry"] == {"RotorSpeedSensor"}
 
 
 def test_the_controllers_outside_the_scenarios_meet_the_controller_protocol(assemblies):

@@ -1,0 +1,74 @@
+"""The indi law's filters (sandbox/control/indi.py): a Butterworth low-pass, and the rate and
+moment paths in step, so that on a body the model describes exactly the moment it leaves out is
+zero to round-off."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from sandbox.control import indi
+from sandbox.control.design import butterworth_biquad
+
+DT = 0.002  # the shipped scenarios' 500 Hz control step
+J = np.array([0.0820, 0.0845, 0.1377])  # urdf/quadrotor.urdf
+
+
+def response(c: np.ndarray, f_hz: float, dt: float) -> complex:
+    z = np.exp(-1j * 2 * math.pi * f_hz * dt)  # z^-1 on the unit circle
+    return (c[indi.B0] + c[indi.B1] * z + c[indi.B2] * z * z) / (1 + c[indi.A1] * z + c[indi.A2] * z * z)
+
+
+@pytest.mark.parametrize("cutoff", [5.0, 20.0, 60.0])
+def test_the_filter_is_a_unit_gain_butterworth_low_pass(cutoff):
+    c = butterworth_biquad(cutoff, DT)
+    assert abs(response(c, 0.0, DT) - 1.0) < 1e-12  # unit gain at zero frequency
+    assert abs(abs(response(c, cutoff, DT)) - 1 / math.sqrt(2)) < 1e-9  # -3 dB at the cut-off (prewarped)
+    assert abs(response(c, 0.5 / DT, DT)) < 1e-9  # a zero at Nyquist (bilinear transform)
+    poles = np.roots([1.0, c[indi.A1], c[indi.A2]])
+    assert np.all(np.abs(poles) < 1.0)  # stable
+
+
+def test_a_cut_off_at_or_past_nyquist_is_refused():
+    with pytest.raises(ValueError, match="below half the control rate"):
+        butterworth_biquad(250.0, DT)
+
+
+def fly_a_manoeuvre(moment_delay_steps: int = 1, moment_cutoff: float = 20.0) -> np.ndarray:
+    """A body that obeys J Omega_dot = M exactly at the control step (one axis at a time, so no
+    gyroscopic term), driven by a manoeuvre of several tones; returns |J alpha_f - M_f| per step,
+    with the moment paired `moment_delay_steps` steps back (1: the moment applied over the step)."""
+    steps = 1500
+    t = np.arange(steps) * DT
+    M = np.zeros((steps, 3))
+    M[:, 0] = 0.8 * np.sin(2 * math.pi * 1.3 * t) + 0.3 * np.sin(2 * math.pi * 7.0 * t)
+    M[:, 1] = 0.5 * np.sin(2 * math.pi * 3.1 * t + 0.4)
+    M[:, 2] = 0.1 * np.cos(2 * math.pi * 0.7 * t) - 0.1
+    c_rate, c_moment = butterworth_biquad(20.0, DT), butterworth_biquad(moment_cutoff, DT)
+    mem_rate, mem_moment = np.zeros((indi.N_ROWS, 3)), np.zeros((indi.N_ROWS, 3))
+    Omega = np.zeros(3)
+    out = np.zeros(steps)
+    for k in range(steps):
+        applied = M[k - moment_delay_steps] if k >= moment_delay_steps else np.zeros(3)
+        alpha_f, _ = indi.filtered_feedback(Omega, applied, mem_rate, c_rate, J, DT)
+        _, M_f = indi.filtered_feedback(Omega, applied, mem_moment, c_moment, J, DT)
+        out[k] = np.max(np.abs(J * alpha_f - M_f))
+        Omega = Omega + DT * M[k] / J  # the moment of step k acts over [k, k + 1]
+    return out
+
+
+def test_filters_in_step_leave_no_increment_on_an_exact_model():
+    """The disturbance estimate J alpha_f - M_f of a moment-driven manoeuvre is zero to round-off,
+    against moments of up to 1.1 N m (and it is not, by far, when the pairing or the filters differ:
+    the test can fail)."""
+    assert np.max(fly_a_manoeuvre()) < 1e-12
+    assert np.max(fly_a_manoeuvre(moment_delay_steps=0)) > 1e-2  # the moment one step early: 0.04 N m
+    assert np.max(fly_a_manoeuvre(moment_cutoff=30.0)) > 1e-2  # the filters not the same: 0.08 N m
+
+
+def test_the_rotor_moment_is_the_squared_speeds_through_the_map():
+    G = np.arange(12.0).reshape(3, 4) * 1e-6
+    w = np.array([500.0, 600.0, 700.0, 800.0])
+    assert np.allclose(indi.rotor_moment(G, w), G @ w ** 2, rtol=1e-15)
