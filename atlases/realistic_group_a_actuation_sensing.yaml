@@ -1,4 +1,4 @@
-# Issue #16, atlas 2: group A (_cable) with every realistic stage of realistic_hover.yaml, over the
+# Group A (_cable) with every realistic stage of realistic_hover.yaml, over the
 # rotors' time constant (spin-up and spin-down moved together) and the motion capture's latency.
 # 6 x 5 cells x 2 controllers x 2 seeds = 120 runs of 20 s (docs/results/robustness.md has the cost).
 #   sandbox atlas atlases/realistic_group_a_actuation_sensing.yaml --out runs/atlas_realistic_a
@@ -17,6 +17,10 @@ set:
   controller.cable.kw: 8
   controller.attitude.kR: [225, 225, 225]
   controller.attitude.kOmega: [30, 30, 30]
+  # the incremental lower level of realistic_hover.yaml, without its integral retune (Q 1.0, h_x0
+  # 300), under which group A's adaptive-neuro runs diverge (docs/results/robustness.md)
+  controller.attitude.law: indi
+  sensing.rotor_speeds.enabled: true
   actuation.model: rotors
   aerodynamics.enabled: true
   wind.mean_mps: [2.0, 0.0, 0.0]

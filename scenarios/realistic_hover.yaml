@@ -1,9 +1,9 @@
-# hover.yaml with every realistic stage on (issue #13): rotors with motor lag, drag, a light breeze
+# hover.yaml with every realistic stage on: rotors with motor lag, drag, a light breeze
 # with Dryden turbulence, motion capture late and noisy, and an IMU on every body feeding the filter.
 # The lower control levels are retuned for the motor lag (docs/results/reproduction.md, "The realistic
 # stages"): the paper's and the defaults' bandwidths are beyond what 30 ms rotors can follow.
 name: realistic_hover
-description: "hover with realistic stages: rotors (tau 30 ms), drag, a 2 m/s breeze with Dryden turbulence, 100 Hz motion capture 10 ms late, IMUs and the filter; lower levels retuned for the motor lag."
+description: "hover with realistic stages: rotors (tau 30 ms), drag, a 2 m/s breeze with Dryden turbulence, 100 Hz motion capture 10 ms late, IMUs and the filter; lower levels retuned for the motor lag, on the incremental law with rotor telemetry."
 seed: 0
 duration_s: 20
 rates: {physics_hz: 1000, control_hz: 500}
@@ -16,9 +16,13 @@ controller:
   allocation: {cable_angle_deg: 30}
   # A cascade a 30 ms motor can carry: attitude ~30 rad/s, cable ~8, payload ~4-6 (one level
   # several times slower than the one below it).
-  payload: {kp: [16, 16, 36], kd: [8, 8, 12], kR: 16, kOmega: 8}
+  # Q's position weight 1.0 (0.05 in the defaults) and h_x0 300 make Eq. 15's integral hold the
+  # breeze's steady drag within about 3 s (docs/results/reproduction.md, "The realistic stages").
+  payload: {kp: [16, 16, 36], kd: [8, 8, 12], kR: 16, kOmega: 8, Q: [[1.0, 0.05], [1.0, 0.05], [1, 1]]}
+  integral: {h_x0: 300}
   cable: {kq: 16, kw: 8}
-  attitude: {kR: [225, 225, 225], kOmega: [30, 30, 30]}
+  # The incremental law (docs/reference/indi.md) on the rotors' telemetry.
+  attitude: {law: indi, kR: [225, 225, 225], kOmega: [30, 30, 30]}
 trajectory:
   type: hover
   position_m: [0, 0, 1]
@@ -31,5 +35,5 @@ wind:
   # MIL-F-8785C low-altitude Dryden turbulence for a 2 m/s wind (sigma_w = 0.2 m/s). The standard's
   # `light` preset assumes a 7.7 m/s wind; with it neither controller completes (docs/results/reproduction.md).
   turbulence: {wind_speed_20ft_mps: 2.0}
-sensing: {model: mocap_imu}
+sensing: {model: mocap_imu, rotor_speeds: {enabled: true}}
 estimation: {model: filter}

@@ -92,8 +92,17 @@ class IndiConfig(Strict, frozen=True):
     through the URDF's rotor layout), both through one low-pass filter so that they stay in step
     (Smeur, Chu & de Croon 2016)."""
 
-    # Cut-off of the second-order Butterworth low-pass on the body rates and on the rotors' moment.
-    filter_hz: Annotated[float, msgspec.Meta(gt=0, le=200)] = 20.0
+    # Cut-off of the second-order Butterworth low-pass on the body rates and on the rotors' moment;
+    # 12 Hz as Zeng et al. (CoRL 2025) match theirs: 20 Hz let the gyro's noise through to the
+    # rotors (docs/reference/indi.md).
+    filter_hz: Annotated[float, msgspec.Meta(gt=0, le=200)] = 12.0
+    # The force observer: each quadrotor's thrust vector is corrected by the force across its cable
+    # that its measured acceleration shows and its model does not (drag, a push). Off by default: on
+    # the estimated state of the realistic stages it destabilizes the rotors' loop (docs/reference/indi.md).
+    force: bool = False
+    # Cut-off of the force observer's low-pass (on the velocity estimate and on the thrust vector):
+    # lower than the law's, because a motion-capture correction steps the velocity estimate.
+    force_filter_hz: Annotated[float, msgspec.Meta(gt=0, le=200)] = 5.0
 
 
 class AttitudeGains(Strict, frozen=True):

@@ -213,9 +213,11 @@ def _validate_sensing(s: Scenario) -> None:
 def _validate_indi(s: Scenario) -> None:
     att = s.controller.attitude
     nyquist = s.rates.control_hz / 2
-    if att.law == "indi" and not att.indi.filter_hz < nyquist:
-        raise ConfigError("controller.attitude.indi.filter_hz", f"must be below half of rates.control_hz "
-                          f"({nyquist:g} Hz); got {att.indi.filter_hz:g}")
+    for name in ("filter_hz", "force_filter_hz"):
+        value = getattr(att.indi, name)
+        if att.law == "indi" and not value < nyquist:
+            raise ConfigError(f"controller.attitude.indi.{name}", f"must be below half of rates.control_hz "
+                              f"({nyquist:g} Hz); got {value:g}")
 
 
 def _validate_rotor_speeds(s: Scenario) -> None:

@@ -52,7 +52,9 @@ BRAKE_FRACTION = _params.next()  # the square-root shaping's share of the actuat
 MAX_AXIS_RATE = _params.next()  # rad/s, how fast the commanded thrust axis may turn (0 = off)
 LAW_INDI = _params.next()  # 1: indi (the tilt-prioritized law's acceleration, reached incrementally)
 INDI_ROTORS = _params.next()  # 1: M_f from the rotor speeds; 0: from the last command (indi.py)
-INDI_FILTER = _params.take(indi.N_COEFFICIENTS)  # the low-pass of indi.py
+INDI_FORCE = _params.next()  # 1: the cable level's thrust vectors corrected by the force observer (indi.py)
+INDI_FILTER = _params.take(indi.N_COEFFICIENTS)  # the law's low-pass (indi.py)
+INDI_FORCE_FILTER = _params.take(indi.N_COEFFICIENTS)  # the force observer's low-pass (indi.py)
 N_ATTITUDE_PARAMS = _params.count
 # ---- per-quadrotor columns of the quadrotor parameter table quad[i, ...]; x, y, z consecutive
 _columns = Slots()
@@ -68,7 +70,7 @@ M_MAX_X = _columns.take(3)  # N m, the moment limits per body axis
 M_MAX_Y, M_MAX_Z = M_MAX_X + 1, M_MAX_X + 2
 MASS = _columns.next()  # kg, m_i
 ML = _columns.next()  # kg m, m_i l_i
-G_ROTORS = _columns.take(12)  # indi: the (3, 4) map from squared rotor speeds to the body moment, row-major
+ROTOR_MAP = _columns.take(16)  # indi: the (4, 4) map from squared rotor speeds to [f, M], row-major
 N_QUAD_PARAMS = _columns.count
 
 
@@ -241,7 +243,7 @@ def attitude_control(u, R, Omega, quad, ap, R_c_prev, indi_mem, rotor_speeds):
             if ap[LAW_INDI] != 0.0:  # M_c = M_f + J (alpha_d - alpha_f), indi.py
                 mem = indi_mem[i]
                 if ap[INDI_ROTORS] != 0.0:
-                    applied = indi.rotor_moment(qp[G_ROTORS:G_ROTORS + 12].reshape(3, 4), rotor_speeds[i])
+                    applied = indi.rotor_wrench(qp[ROTOR_MAP:ROTOR_MAP + 16].reshape(4, 4), rotor_speeds[i])[1:]
                 else:
                     applied = mem[indi.LAST_MOMENT].copy()
                 alpha_f, M_f = indi.filtered_feedback(Om, applied, mem, ap[INDI_FILTER:INDI_FILTER + indi.N_COEFFICIENTS],
@@ -259,4 +261,27 @@ def attitude_control(u, R, Omega, quad, ap, R_c_prev, indi_mem, rotor_speeds):
         moment[i] = M
         if ap[LAW_INDI] != 0.0:
             indi_mem[i, indi.LAST_MOMENT] = M
+            indi_mem[i, indi.LAST_AXIS] = R[i, :, 2]
+            indi_mem[i, indi.LAST_PUSH] = f * R[i, :, 2]
     return thrust, moment, e_R, saturated
+
+
+@jit
+def corrected_thrust_vectors(u, v, q, tension, quad, ap, g, indi_mem, rotor_speeds):
+    """u_i - d_perp,i for every quadrotor (indi.cross_cable_force), in place. The thrust vector of
+    the last step comes from the rotor speeds (their thrust along the last step's axis) or from the
+    last command; before the first step, from the rest state f R e3 = m g e3 - T q."""
+    for i in range(u.shape[0]):
+        qp = quad[i]
+        mem = indi_mem[i]
+        m = qp[MASS]
+        if mem[indi.STARTED, 1] == 0.0:
+            push = -tension[i] * q[i]
+            push[2] += m * g
+        elif ap[INDI_ROTORS] != 0.0:
+            push = indi.rotor_wrench(qp[ROTOR_MAP:ROTOR_MAP + 16].reshape(4, 4), rotor_speeds[i])[0] * mem[indi.LAST_AXIS]
+        else:
+            push = mem[indi.LAST_PUSH].copy()
+        d = indi.cross_cable_force(v[i], push, q[i], m, g, mem,
+                                   ap[INDI_FORCE_FILTER:INDI_FORCE_FILTER + indi.N_COEFFICIENTS], ap[DT_ATT])
+        u[i] = u[i] - d

@@ -24,8 +24,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from sandbox.control.allocation import allocate
-from sandbox.control.attitude import LAW_INDI, MASS, ML, attitude_control
-from sandbox.control.indi import DISTURBANCE, N_ROWS as N_INDI_ROWS
+from sandbox.control.attitude import INDI_FORCE, LAW_INDI, MASS, ML, attitude_control, corrected_thrust_vectors
+from sandbox.control.indi import DISTURBANCE, FORCE, N_ROWS as N_INDI_ROWS
 from sandbox.control.cable import G_CABLE, attachment_acceleration, thrust_vectors
 from sandbox.control.design import (HORIZONTAL_ETA_M, RULE_WIDTH, allocation_bounds, mass_rates,  # noqa: F401
                                     network_rings)  # re-exported: modules read the rules from here
@@ -51,9 +51,9 @@ class ControllerModel:
     thrust_min: float = 0.0  # N, per quadrotor: the actuator the controller plans for
     thrust_max: float = math.inf
     moment_max: tuple = (math.inf, math.inf, math.inf)  # N m, body axes
-    # (3, 4): the body moment of the squared rotor speeds (the URDF's rotor layout and the rotors'
-    # k_f, k_m); None without rotors. The indi law reads it (indi.py).
-    rotor_moment_map: np.ndarray | None = None
+    # (4, 4): [f, M] of the squared rotor speeds (the URDF's rotor layout and the rotors' k_f, k_m);
+    # None without rotors. The indi law reads it (indi.py).
+    rotor_map: np.ndarray | None = None
 
 
 def telemetry_layout(n: int, incremental: bool = False) -> Layout:
@@ -77,6 +77,7 @@ def telemetry_layout(n: int, incremental: bool = False) -> Layout:
     ]
     if incremental:
         fields.append(("indi_disturbance", (n, 3)))  # J alpha_f - M_f per quadrotor, body frame (indi.py)
+        fields.append(("indi_force", (n, 3)))  # the force observer's d_perp per quadrotor, world (indi.py)
     return Layout(fields)
 
 
@@ -109,7 +110,8 @@ OUT_GATED = _TELEMETRY_STARTS["adaptation_gated"]
 OUT_HEDGE_X = _TELEMETRY_STARTS["hedge_e_x0"]
 OUT_HEDGE_R = _TELEMETRY_STARTS["hedge_e_R0"]
 OUT_INDI = _TELEMETRY_STARTS["indi_disturbance"]  # written only under the indi law
-assert len(_TELEMETRY_STARTS) == 26, "every telemetry field needs its constant and its write in control_step"
+OUT_INDI_FORCE = _TELEMETRY_STARTS["indi_force"]
+assert len(_TELEMETRY_STARTS) == 27, "every telemetry field needs its constant and its write in control_step"
 
 
 @jit
@@ -151,6 +153,8 @@ def control_step(state, ref, dt, params, p3, centers, inv_two_b2, rho, p_pinv, i
     wrench_deficit(R0, F_d, M_d, mu_d, rho, bound_active, mem3)  # read by the next step's hedge and gate
     a = attachment_acceleration(R0, Omega0, a_d, Om_dot_ref, rho, cp[G_CABLE])  # Eq. 2
     u, e_q, q_d = thrust_vectors(mu_d, q, omega, a, quad[:, MASS], quad[:, ML], cp, q_d_prev)  # Lee 2018
+    if ap[INDI_FORCE] != 0.0:  # less the force across each cable the observer finds (indi.py)
+        corrected_thrust_vectors(u, v, q, tension, quad, ap, cp[G_CABLE], indi_mem, rotor_speeds)
     thrust, moment, e_Ri, saturated = attitude_control(u, R, Omega, quad, ap, R_c_prev, indi_mem,
                                                        rotor_speeds)  # Lee 2010 / B&D 2018 / INDI
 
@@ -186,6 +190,7 @@ def control_step(state, ref, dt, params, p3, centers, inv_two_b2, rho, p_pinv, i
     put(out, OUT_HEDGE_R, n, mem3[HEDGE_R])
     if ap[LAW_INDI] != 0.0:
         put_rows(out, OUT_INDI, n, indi_mem[:, DISTURBANCE])
+        put_rows(out, OUT_INDI_FORCE, n, indi_mem[:, FORCE])
 
 
 @jit
@@ -219,7 +224,7 @@ class GeometricController:
         self.dt = float(control_dt)
         self.incremental = cfg.attitude.law == "indi"
         # The indi law reads the rotor speeds when the model knows the rotors (observe_rotor_speeds).
-        self.needs_rotor_speeds = self.incremental and model.rotor_moment_map is not None
+        self.needs_rotor_speeds = self.incremental and model.rotor_map is not None
         self.rotor_speeds = np.zeros((n, 4))
         self.telemetry_layout = telemetry_layout(n, self.incremental)
         self.telemetry = np.zeros(self.telemetry_layout.size)

@@ -59,7 +59,7 @@ def pack(cfg, model, control_dt: float, adaptive: bool) -> KernelParameters:
     params = np.zeros(N_PARAMS)
     first_level_scalars(params[FIRST_LEVEL_AT:CABLE_AT], cfg, model, control_dt, adaptive)
     cable_scalars(params[CABLE_AT:ATTITUDE_AT], cfg, model, control_dt)
-    attitude_scalars(params[ATTITUDE_AT:ALLOCATION_AT], cfg, control_dt, model.rotor_moment_map is not None)
+    attitude_scalars(params[ATTITUDE_AT:ALLOCATION_AT], cfg, control_dt, model.rotor_map is not None)
     params[ALLOCATION_AT:N_PARAMS] = allocation_bounds(cfg.allocation, model, cfg.reference.payload_mass_kg)
     centers, widths = network_layout(cfg)
     p_pinv, internal_gain, normals = allocation_matrices(cfg.allocation, model)
@@ -134,8 +134,11 @@ def attitude_scalars(ap: np.ndarray, cfg, control_dt: float, rotors: bool) -> No
     ap[attitude.MAX_AXIS_RATE] = att.max_axis_rate
     ap[attitude.LAW_INDI] = float(att.law == "indi")
     ap[attitude.INDI_ROTORS] = float(att.law == "indi" and rotors)
+    ap[attitude.INDI_FORCE] = float(att.law == "indi" and att.indi.force)
     at = attitude.INDI_FILTER
     ap[at:at + indi.N_COEFFICIENTS] = butterworth_biquad(att.indi.filter_hz, control_dt)
+    at = attitude.INDI_FORCE_FILTER
+    ap[at:at + indi.N_COEFFICIENTS] = butterworth_biquad(att.indi.force_filter_hz, control_dt)
 
 
 def quadrotor_table(att, model) -> np.ndarray:
@@ -149,8 +152,8 @@ def quadrotor_table(att, model) -> np.ndarray:
     quad[:, attitude.M_MAX_X:attitude.M_MAX_Z + 1] = model.moment_max
     quad[:, attitude.MASS] = model.quad_mass
     quad[:, attitude.ML] = model.quad_mass * model.cable_length
-    if model.rotor_moment_map is not None:
-        quad[:, attitude.G_ROTORS:attitude.G_ROTORS + 12] = np.asarray(model.rotor_moment_map, dtype=float).reshape(12)
+    if model.rotor_map is not None:
+        quad[:, attitude.ROTOR_MAP:attitude.ROTOR_MAP + 16] = np.asarray(model.rotor_map, dtype=float).reshape(16)
     return quad
 
 

@@ -112,18 +112,18 @@ def controller_model(s: Scenario, quad: QuadrotorParams, rho, lengths, limits) -
     rotors, the moment of their squared speeds (the URDF's rotor layout, the scenario's k_f, k_m)."""
     n = s.quadrotors.count
     thrust_min, thrust_max, moment_max = limits
-    moment_map = None
+    moment_map = None  # [f, M] of the squared rotor speeds
     if s.actuation.model == "rotors":
         from sandbox.actuation.layout import read_rotor_layout
         from sandbox.actuation.mixer import allocation_matrix
 
         rotors = s.actuation.rotors
         layout = read_rotor_layout(resolve_urdf(s.quadrotors.urdf, "quadrotors.urdf"))
-        moment_map = allocation_matrix(layout, rotors.k_f_Ns2, rotors.k_m_Nms2)[1:]
+        moment_map = allocation_matrix(layout, rotors.k_f_Ns2, rotors.k_m_Nms2)
     return ControllerModel(rho=rho, cable_length=lengths, quad_mass=np.full(n, quad.mass),
                            quad_inertia=np.tile(quad.inertia_diag, (n, 1)), gravity=s.plant.gravity_mps2,
                            thrust_min=float(thrust_min), thrust_max=float(thrust_max),
-                           moment_max=tuple(float(m) for m in moment_max), rotor_moment_map=moment_map)
+                           moment_max=tuple(float(m) for m in moment_max), rotor_map=moment_map)
 
 
 def build_actuator_stage(s: Scenario, quad: QuadrotorParams):

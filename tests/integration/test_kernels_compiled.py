@@ -105,6 +105,9 @@ runs = [
         "wind.turbulence.intensity": "light",
         "wind.gusts": [{"start_s": 0.05, "duration_s": 0.1, "velocity_mps": [0.0, 1.0, 0.0]}]}),
     ("figure8.yaml", "baseline", {"sensing.model": "mocap_imu", "estimation.model": "filter"}),
+    ("circle.yaml", "baseline", {"controller.attitude.law": "indi", "controller.attitude.indi.force": True}),
+    ("circle.yaml", "adaptive_neuro", {"controller.attitude.law": "indi", "controller.attitude.indi.force": True,
+                                       "actuation.model": "rotors", "sensing.rotor_speeds.enabled": True}),
 ]
 for scenario, controller, overrides in runs:
     simulate("scenarios/" + scenario, controller=controller, duration=0.1, overrides=overrides)

@@ -68,7 +68,46 @@ def test_filters_in_step_leave_no_increment_on_an_exact_model():
     assert np.max(fly_a_manoeuvre(moment_cutoff=30.0)) > 1e-2  # the filters not the same: 0.08 N m
 
 
-def test_the_rotor_moment_is_the_squared_speeds_through_the_map():
-    G = np.arange(12.0).reshape(3, 4) * 1e-6
+def test_the_rotor_wrench_is_the_squared_speeds_through_the_map():
+    A = np.arange(16.0).reshape(4, 4) * 1e-6
     w = np.array([500.0, 600.0, 700.0, 800.0])
-    assert np.allclose(indi.rotor_moment(G, w), G @ w ** 2, rtol=1e-15)
+    assert np.allclose(indi.rotor_wrench(A, w), A @ w ** 2, rtol=1e-15)
+
+
+def observe_a_pulled_quadrotor(d: np.ndarray, steps: int = 600) -> tuple[np.ndarray, np.ndarray]:
+    """A point mass m v_dot = push - m g e3 + T q + d at the control step (exact Euler), with a
+    varying push and a varying tension along a fixed cable direction q; returns (the observer's
+    estimate per step, q)."""
+    m, g = 0.755, 9.81
+    q = np.array([0.3, -0.2, -0.93])
+    q /= np.linalg.norm(q)
+    c = butterworth_biquad(20.0, DT)
+    mem = np.zeros((indi.N_ROWS, 3))
+    v = np.zeros(3)
+    t = np.arange(steps) * DT
+    tension = 8.0 + 2.0 * np.sin(2 * math.pi * 1.7 * t)
+    push = np.outer(np.ones(steps), [0.0, 0.0, m * g]) - tension[:, None] * q[None]
+    push[:, 0] += 0.5 * np.sin(2 * math.pi * 0.9 * t)  # a manoeuvre: the push turns
+    out = np.zeros((steps, 3))
+    for k in range(steps):
+        previous = push[k - 1] if k else push[0]
+        out[k] = indi.cross_cable_force(v, previous, q, m, g, mem, c, DT)
+        v = v + DT / m * (push[k] - m * g * np.array([0.0, 0.0, 1.0]) + tension[k] * q + d)
+    return out, q
+
+
+def test_the_force_observer_sees_no_force_across_the_cable_when_there_is_none():
+    """Tension and thrust vary, the model is exact: the estimate is zero to round-off (1e-12 N
+    against a push of 12 N), so the correction adds nothing to a model that needs none."""
+    estimate, _ = observe_a_pulled_quadrotor(np.zeros(3))
+    assert np.max(np.abs(estimate)) < 1e-12
+
+
+def test_the_force_observer_finds_a_constant_push_across_the_cable():
+    """A constant 0.8 N drag: its part across the cable is found within 1 % after 0.2 s (ten filter
+    time constants), and the part along the cable, which the tension hides, is not reported."""
+    d = np.array([0.8, 0.0, 0.0])
+    estimate, q = observe_a_pulled_quadrotor(d)
+    across = d - (q @ d) * q
+    assert np.max(np.abs(estimate[-1] - across)) < 0.01 * np.linalg.norm(across)
+    assert abs(estimate[-1] @ q) < 1e-12
