@@ -111,3 +111,23 @@ def test_the_force_observer_finds_a_constant_push_across_the_cable():
     across = d - (q @ d) * q
     assert np.max(np.abs(estimate[-1] - across)) < 0.01 * np.linalg.norm(across)
     assert abs(estimate[-1] @ q) < 1e-12
+
+
+@pytest.mark.parametrize("kR, kOmega, tau", [(225.0, 30.0, 0.03), (100.0, 20.0, 0.08), (2500.0, 100.0, 0.005)])
+def test_the_loop_margins_match_a_sweep_of_the_loop(kR, kOmega, tau):
+    """attitude_loop_margins against L(jw) evaluated on a dense grid: the crossover within 0.5 %,
+    the phase margin within 0.5 deg, the gain margin within 0.2 dB."""
+    from sandbox.control.design import attitude_loop_margins
+
+    delay = 0.003
+    w = np.geomspace(0.1, 1e4, 400001)
+    s = 1j * w
+    L = (kR + kOmega * s) * np.exp(-s * delay) / (s * s * (1 + tau * s))
+    phase = np.unwrap(np.angle(L))
+    phase -= 2 * math.pi * round(phase[0] / (2 * math.pi))  # near 0 the loop's phase is about -180 deg
+    cross = int(np.argmax(np.abs(L) < 1.0))
+    crossover, margin, gain_margin = attitude_loop_margins(kR, kOmega, tau, delay)
+    assert abs(crossover / w[cross] - 1) < 5e-3
+    assert abs(margin - (180.0 + math.degrees(phase[cross]))) < 0.5
+    past = np.nonzero((phase <= -math.pi) & (w > w[int(np.argmax(phase))]))[0][0]
+    assert abs(gain_margin - (-20 * math.log10(abs(L[past])))) < 0.2
