@@ -321,12 +321,18 @@ def cmd_serve(args) -> int:
 
 
 def _parse_set(item: str) -> tuple[str, object]:
+    """FIELD=VALUE, the value read as a scenario file reads it (YAML 1.2's numbers: `1e-3`)."""
     import yaml
+
+    from sandbox.config.yaml12 import safe_load
 
     if "=" not in item:
         raise ConfigError("--set", f"expected FIELD.PATH=VALUE, got '{item}'")
     key, value = item.split("=", 1)
-    return key.strip(), yaml.safe_load(value)
+    try:
+        return key.strip(), safe_load(value)
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"--set {key.strip()}", f"not a YAML value: {getattr(exc, 'problem', exc)}") from None
 
 
 class _Parser(argparse.ArgumentParser):

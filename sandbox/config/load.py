@@ -1,7 +1,8 @@
 """Read a scenario file into a validated `Scenario`, or fail with one line naming the field.
 
-YAML is read with `yaml.safe_load`, which builds only plain data (no tags that construct objects),
-so nothing a user writes in a scenario can execute code.
+YAML is read with `sandbox.config.yaml12.safe_load`: plain data only (no tag constructs an object,
+so nothing a user writes in a scenario can execute code), YAML 1.2's numbers (`1e-3` is a float)
+and a bound on nesting.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ import msgspec
 import yaml
 
 from sandbox.config.decode import convert
+from sandbox.config.yaml12 import safe_load
 from sandbox.config.scenario import Scenario, validate_consistency
 from sandbox.control.registry import check_controller
 from sandbox.core.errors import ConfigError
@@ -89,7 +91,7 @@ def read_yaml_mapping(source: str | Path | dict, what: str) -> dict:
             f" (looked in the current folder, {REPO} and {SHIPPED_SCENARIOS})"
         raise ConfigError(what, f"file not found: {path}{looked}")
     try:
-        data = yaml.safe_load(path.read_text())
+        data = safe_load(path.read_text())
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" (line {mark.line + 1}, column {mark.column + 1})" if mark else ""

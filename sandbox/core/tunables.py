@@ -18,6 +18,8 @@ import math
 from dataclasses import dataclass, field
 from typing import Callable, Iterator
 
+from sandbox.core.numbers import parse_float
+
 
 def _g(v: float) -> str:
     return f"{v:.6g}"
@@ -51,9 +53,11 @@ class Tunable:
     def check(self, value) -> float:
         """The value as a float if allowed, else ValueError naming the tunable and its range."""
         try:
-            v = float(value.strip() if isinstance(value, str) else value)
+            v = parse_float(value.strip()) if isinstance(value, str) else float(value)
         except (TypeError, ValueError):
-            raise ValueError(f"{self.label}: not a number: {str(value).strip()!r}; allowed: {self.allowed()}") from None
+            v = None
+        if v is None:
+            raise ValueError(f"{self.label}: not a number: {str(value).strip()!r}; allowed: {self.allowed()}")
         if not math.isfinite(v):
             raise ValueError(f"{self.label}: not a finite number: {value!r}; allowed: {self.allowed()}")
         if v == 0.0 and self.zero_allowed:

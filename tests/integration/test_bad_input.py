@@ -12,6 +12,7 @@ import textwrap
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from sandbox.config.load import load_scenario
@@ -376,6 +377,22 @@ def test_yaml_python_tag_is_refused_without_side_effects(tmp_path: Path):
     assert "python/object/apply:os.system" in line, line
     assert not marker.exists(), "safe_load must not construct Python objects"
     assert "hacked" not in result.stdout
+
+
+def test_deeply_nested_scenario_names_the_limit(tmp_path: Path):
+    path = write(tmp_path, "payload: " + "{a: " * 5000 + "1" + "}" * 5000 + "\n")
+    line = single_error_line(run_cli(path, tmp_path / "out"))
+    assert line.startswith(f"error: {path}: not valid YAML (line 1, column "), line
+    assert "nested deeper than 64 levels (the limit)" in line, line
+
+
+def test_scientific_notation_in_a_file_and_in_set(tmp_path: Path):
+    """YAML 1.2's `1e0` is a float in a scenario and in --set alike (YAML 1.1 reads it as text)."""
+    path = write(tmp_path, "payload: {mass_kg: 1e0}\n")
+    result = run_cli(path, tmp_path / "out", "--set", "payload.mass_kg=1.5E+0", "--set", "controller.integral.h_x0=2e0")
+    assert result.returncode == 0, result.stderr
+    with np.load(tmp_path / "out" / "log.npz") as log:
+        assert np.all(log["payload_mass_true"] == 1.5)  # the plant carries the --set mass
 
 
 def test_missing_scenario_file(tmp_path: Path):
