@@ -62,6 +62,10 @@ def cmd_run(args) -> int:
           f"realtime x{result.realtime_factor:.1f} -> {out}")
     if result.reason:
         print(f"reason: {result.reason}")
+        from sandbox.report.diagnose import explain_run
+
+        why = explain_run(runner)
+        print(why.headline + "".join(f"\n  {c}" for c in why.causes))
     return EXIT_OK if result.status.value == "completed" else EXIT_DIVERGED
 
 

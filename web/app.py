@@ -40,10 +40,11 @@ class App:
     def __init__(self, scenario: str | Path = DEFAULT_SCENARIO, controller: str | None = None,
                  host: str = "127.0.0.1", port: int = 8080, duration: float = WEB_DURATION_S, server: bool = True,
                  runs_dir: str | Path = "runs", overrides: dict | None = None, compare: str | None = None,
-                 seed: int | None = None, atlas: str | Path | None = None):
+                 seed: int | None = None, atlas: str | Path | None = None, wait_for_page: bool = True):
         """The session's arguments (web/session.py), and where to serve. server=False: no Viser at
         all (the session and its thread only). atlas: a folder `sandbox atlas` wrote, whose maps the
-        page shows; a click on a cell opens it live."""
+        page shows; a click on a cell opens it live. wait_for_page (with a server): the runs start
+        when the first page connects, so a user who opens the URL late still sees the run begin."""
         self.host = host
         self.server: viser.ViserServer | None = None
         if server:
@@ -53,7 +54,8 @@ class App:
             self.server.gui.configure_theme(control_width="large")
         try:
             self.session = Session(scenario, controller, duration=duration, runs_dir=runs_dir, overrides=overrides,
-                                   compare=compare, seed=seed, notices=Notices(self.server))
+                                   compare=compare, seed=seed, notices=Notices(self.server),
+                                   wait_for_page=server and wait_for_page)
         except BaseException:
             if self.server is not None:
                 self.server.stop()
@@ -77,6 +79,7 @@ class App:
                 from web.atlas import AtlasView
 
                 self.atlas = AtlasView(self.session, self.server, atlas)
+            self.server.on_client_connect(lambda _client: self.session.page_opened())
             self.session.on_rebuild = self._on_rebuild
             self.session.on_applied = lambda: controls.sync(self.session)
             self._on_rebuild()

@@ -108,6 +108,10 @@ class Commands:
         """An atlas cell (web.atlas.Cell): its scenario, seed and controller, live."""
         self._put("cell", cell)
 
+    def page_opened(self) -> None:
+        """A page connected: a session waiting for its first page starts its runs."""
+        self._put("page")
+
     def pause(self) -> None:
         self._put("pause", True)
 
@@ -120,9 +124,10 @@ class Commands:
     def step_once(self) -> None:
         self._put("step")
 
-    def reset(self) -> None:
-        """Rebuild the runs from the scenario (same scenario, controllers and cell): values back to it."""
-        self._put("reset")
+    def reset(self, keep: bool = False) -> None:
+        """Rebuild the runs from the scenario (same scenario, controllers and cell): values back to
+        it, or with keep=True the values changed live carried over to the new runs."""
+        self._put("reset", bool(keep))
 
     def save_run(self, out_dir: str | Path | None = None) -> Future:
         """Save at the next step boundary; the Future gets the folder (one per controller inside it

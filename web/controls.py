@@ -102,14 +102,20 @@ class Controls:
         with gui.add_folder("Run", order=ORDER["run"]):
             self.pause = gui.add_button("Pause", icon=None)
             self.step = gui.add_button("Single step")
-            self.reset = gui.add_button("Reset")
+            self.reset = gui.add_button("Reset", hint="a new run from t = 0 with the scenario file's values")
+            self.reset_keep = gui.add_button("Reset, keep settings",
+                                             hint="a new run from t = 0 with the values changed here kept")
             self.speed = gui.add_dropdown("Speed", tuple(SPEEDS), initial_value="x1")
-            self.controller = gui.add_dropdown("Controller", tuple(controller_names()), initial_value=session.controller_name)
+            self.controller = gui.add_dropdown("Controller", tuple(controller_names()), initial_value=session.controller_name,
+                                               hint="restarts the run at t = 0; the values changed here are kept "
+                                                    "where the new controller uses them")
             self.compare = gui.add_dropdown("Side by side", (COMPARE_NONE, *controller_names()),
                                             initial_value=session.compare_name or COMPARE_NONE,
                                             hint="a second controller on the same scenario, seed and disturbances, "
-                                                 "stepped together: ghosted in the scene, dashed in the plots")
-            self.scenario = gui.add_dropdown("Scenario", tuple(session.scenarios), initial_value=session.scenario_name)
+                                                 "stepped together: ghosted in the scene, dashed in the plots; "
+                                                 "restarts both at t = 0, keeping the values changed here")
+            self.scenario = gui.add_dropdown("Scenario", tuple(session.scenarios), initial_value=session.scenario_name,
+                                             hint="restarts at t = 0 with the new file's values")
             self.save = gui.add_button("Save run")
             self.saved = gui.add_markdown("")
         self.knob_widgets: dict[str, KnobWidget] = {}
@@ -137,6 +143,7 @@ class Controls:
         self.pause.on_click(lambda _e: session.toggle_pause())
         self.step.on_click(lambda _e: session.step_once())
         self.reset.on_click(lambda _e: session.reset())
+        self.reset_keep.on_click(lambda _e: session.reset(keep=True))
         self.save.on_click(lambda _e: session.save_run())
         self._on(self.speed, session.set_speed)
         self._on(self.controller, session.set_controller)
@@ -253,6 +260,10 @@ class Controls:
             label = "Resume" if session.paused else "Pause"
             if self.pause.label != label:
                 self.pause.label = label
+            ended = not any(r.status.value == "running" for r in session.lanes)  # nothing left to pause or step
+            for button in (self.pause, self.step):
+                if button.disabled != ended:
+                    button.disabled = ended
             if self.saved.content != session.notices.message:
                 self.saved.content = session.notices.message
         finally:
@@ -263,19 +274,25 @@ class Controls:
         names = st.controller + (f" vs {st.compare} (ghosted)" if st.compare else "")
         where = f"atlas cell {st.cell}" if st.cell else st.scenario
         running = any(status == "running" for _, status, _ in st.runs)
-        state = "paused" if st.paused and running else ("running" if running else st.status)
+        state = ("waiting for this page to start" if st.waiting else
+                 "paused" if st.paused and running else ("running" if running else st.status))
         self.status.content = (f"**t = {st.t:.2f} s** | RTF {st.rtf:.2f} (speed {rtf}) | {names} | "
                                f"{where} | **{state}**  \n"
                                f"plant payload mass: {st.payload_mass:.2f} kg | server: "
                                f"{st.updates_per_s:.0f} scene updates/s"
                                + (f"  \nmixer saturated, gave up: {st.mixer}" if st.mixer else ""))
-        ended = [(c, s, r) for c, s, r in st.runs if s in ("diverged", "stopped", "completed")]
         lines = []
-        for c, s, r in ended:  # stopped: a cable broke and cables.on_break is "stop"
+        for (c, s, r), why in zip(st.runs, st.explanations or ("",) * len(st.runs)):
+            if s not in ("diverged", "stopped", "completed"):  # stopped: a cable broke and on_break is "stop"
+                continue
             who = f" [{c}]" if len(st.runs) > 1 else ""
-            lines.append(f"### {s.capitalize()}{who}\n{r}" if r else f"### Run completed{who} at t = {st.t:.1f} s")
+            if s == "completed":
+                lines.append(f"### Run completed{who} at t = {st.t:.1f} s")
+            else:
+                lines.append(f"### {s.capitalize()}{who}\n{why or r}")
         if lines:
-            self.banner.content = "\n\n".join(lines) + "\n\nPress **Reset** to start again."
+            self.banner.content = ("\n\n".join(lines) + "\n\n**Reset** starts again with the scenario's values; "
+                                   "**Reset, keep settings** with the values changed here.")
         elif st.message.startswith("internal error"):
             self.banner.content = f"### {st.message}"
         show = bool(lines) or st.message.startswith("internal error")

@@ -50,8 +50,19 @@ def make_lanes(source, controller: str | None, compare: str | None, cell: Cell |
 
 
 def merge_rebuild(spec: dict, kind: str, value) -> str | None:
-    """Fold one rebuild command into `spec` ({scenario, controller, compare, cell}, changed in place);
-    returns the refusal to show when the command cannot be honoured (spec then unchanged)."""
+    """Fold one rebuild command into `spec` ({scenario, controller, compare, cell, keep}, changed in
+    place); returns the refusal to show when the command cannot be honoured (spec then unchanged).
+    `keep`: the new runs take the values the user changed live. A reset keeps them when asked
+    (value True); a change of controller or of the side-by-side one keeps them (same scenario); a
+    scenario or an atlas cell brings its own."""
+    spec["by"] = kind
+    if kind == "reset":
+        spec["keep"] = bool(value)
+    elif kind in ("controller", "compare"):
+        if not (kind == "compare" and value is not None and value == spec["controller"]):
+            spec["keep"] = True
+    else:
+        spec["keep"] = False
     if kind == "controller":
         if value == spec["compare"]:  # the two swap places
             spec["compare"] = spec["controller"]

@@ -18,13 +18,14 @@ from __future__ import annotations
 
 import time
 from concurrent.futures import Future
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Callable
 
 import numpy as np
 
 from sandbox.core.errors import ConfigError
+from sandbox.report.diagnose import explain_run
 from sandbox.run.runner import ExitStatus
 from web.commands import Commands
 from web.notices import Notices
@@ -59,6 +60,8 @@ class SessionState:
     runs: tuple  # (controller, status, reason) of each run on screen
     cell: str | None  # the atlas cell on screen, if one was opened
     mixer: str = ""  # with rotors: which quadrotors' mixers gave up thrust, tilt or yaw in the last step
+    explanations: tuple = ()  # per run: why it ended, in words (sandbox/report/diagnose.py); "" while it runs
+    waiting: bool = False  # the runs wait for the first page to open before they start
 
 
 class Session(Commands):
@@ -66,11 +69,13 @@ class Session(Commands):
 
     def __init__(self, scenario: str | Path = DEFAULT_SCENARIO, controller: str | None = None,
                  duration: float = WEB_DURATION_S, runs_dir: str | Path = "runs", overrides: dict | None = None,
-                 compare: str | None = None, seed: int | None = None, notices: Notices | None = None):
+                 compare: str | None = None, seed: int | None = None, notices: Notices | None = None,
+                 wait_for_page: bool = False):
         """overrides: dotted scenario fields applied to every scenario the session builds (for
         example {"plant.type": "analytic"}), so a scenario switch keeps the chosen plant.
         compare: a second controller run side by side. notices: where messages go (the app's
-        carry pop-ups to the pages)."""
+        carry pop-ups to the pages). wait_for_page: the runs start when `page_opened` is first
+        called (the app's first page), so the first view shows a run from its start."""
         super().__init__()
         scenario = Path(scenario)
         self.overrides = dict(overrides or {})
@@ -84,6 +89,7 @@ class Session(Commands):
         self.notices = notices if notices is not None else Notices()
         self.epoch = 0
         self.paused = False
+        self.waiting = bool(wait_for_page)
         self.pace = Pace(speed=1.0)
         self.on_rebuild: Callable[[], None] | None = None  # after new runs were built: redraw everything
         self.on_applied: Callable[[], None] | None = None  # after queued commands were applied
@@ -119,7 +125,7 @@ class Session(Commands):
             for kind, value, queued, queued_step in cmds:
                 if kind in REBUILDS:
                     rebuild = rebuild or {"scenario": self.scenario_name, "controller": self.controller_name,
-                                          "compare": self.compare_name, "cell": self.cell}
+                                          "compare": self.compare_name, "cell": self.cell, "keep": False}
                     refused = merge_rebuild(rebuild, kind, value)
                     if refused:
                         self.notices.message = refused
@@ -138,6 +144,10 @@ class Session(Commands):
                     self.pace.speed = SPEEDS[value]
                     self._record("speed", value, 0.0 if self.speed is None else self.speed)
                     self.pace.reanchor(self.clock_t())
+                elif kind == "page":
+                    if self.waiting:
+                        self.waiting = False
+                        self.pace.reanchor(self.clock_t())
                 elif kind == "pause":
                     self._set_paused((not self.paused) if value is None else bool(value))
                 elif kind == "step":  # a single step pauses; a later resume in this batch wins
@@ -178,15 +188,16 @@ class Session(Commands):
                     break
                 done += 1
         self.steps_made += done
-        for r, was in zip(lanes, was_running):
+        for i, (r, was) in enumerate(zip(lanes, was_running)):
             if was and r.status in (ExitStatus.DIVERGED, ExitStatus.STOPPED):
                 who = f" [{r.scenario.controller.name}]" if len(lanes) > 1 else ""
-                self.notices.message = text = f"{r.status.value.capitalize()}{who}: {r.reason}"
-                self.notices.toast(f"Simulation {r.status.value}", text, color="red")
+                self.explanations[i] = explain_run(r).text()
+                self.notices.message = f"{r.status.value.capitalize()}{who}: {r.reason}"
+                self.notices.toast(f"Simulation {r.status.value}{who}", self.explanations[i].split("\n")[0], color="red")
         return done
 
     def running(self) -> list[bool]:
-        return [not self.paused and r.status is ExitStatus.RUNNING for r in self.lanes]
+        return [not self.paused and not self.waiting and r.status is ExitStatus.RUNNING for r in self.lanes]
 
     def clock_t(self) -> float:
         return max(r.t for r in self.lanes)
@@ -205,7 +216,8 @@ class Session(Commands):
                                    self.controller_name, self.compare_name, self.scenario_name,
                                    float(r.plant.payload_mass), self.paused, self.speed, self.pace.rtf(now, t),
                                    self.pace.updates_per_s(now), self.notices.message, self.notices.snapshot(),
-                                   runs, None if self.cell is None else self.cell.label, mixer_text(self.lanes))
+                                   runs, None if self.cell is None else self.cell.label, mixer_text(self.lanes),
+                                   tuple(self.explanations), self.waiting)
 
     def close(self) -> None:
         """Release the plants; the logs stay readable."""
@@ -259,6 +271,7 @@ class Session(Commands):
         """The state a new set of runs starts from: knobs, disturbance switches, clocks, notices."""
         self.knobs = knobs_for(self.lanes)
         self.disturbance = DisturbanceState()
+        self.explanations = [""] * len(self.lanes)
         self.notices.clear()
         self.pace.restart(len(self.lanes), self.clock_t())
         # The pacing the runs start with, as their first events: the event list tells it all.
@@ -277,6 +290,7 @@ class Session(Commands):
             what = cell.label if cell is not None else spec["scenario"]
             self.notices.message = f"could not build {what} [{spec['controller']}]: {exc}"
             return
+        kept = self._user_settings() if spec.get("keep") else None
         for r in self.lanes:
             r.close()
         self.lanes = lanes
@@ -286,8 +300,47 @@ class Session(Commands):
             self.scenarios.setdefault(self.scenario_name, Path(source))
         self.epoch += 1
         self._fresh_run()
+        restored = self._restore(kept) if kept is not None else ""
+        if spec.get("by") != "reset" or kept is not None:  # a menu choice (or a kept reset) says what it did
+            what = {"controller": f"controller {self.controller_name}",
+                    "compare": f"side by side {self.compare_name or 'off'}", "scenario": f"scenario {self.scenario_name}",
+                    "cell": f"atlas cell {self.scenario_name}"}.get(spec.get("by"), "reset")
+            self.notices.message = f"{what}: the run restarted at t = 0" + (restored or " with the file's values")
         if self.on_rebuild is not None:
             self.on_rebuild()
+
+    def _user_settings(self) -> tuple[dict, DisturbanceState]:
+        """What the user changed live in the runs on screen: the last value of each (kind, name)
+        changed, and the disturbance switches."""
+        changed: dict = {}
+        for r in self.lanes:
+            for e in r.events:
+                if e["kind"] not in ("speed", "pause", "disturbance"):
+                    changed[(e["kind"], e["name"])] = e["value"]
+        return changed, self.disturbance
+
+    def _restore(self, kept: tuple[dict, DisturbanceState]) -> str:
+        """Apply the kept settings to the new runs where they apply (as events at step 0, so a save
+        replays them); returns the message that says what was kept and what no longer applies."""
+        changed, disturbance = kept
+        by_event = {(k.kind, k.name): k for k in self.knobs.values()}
+        applied, dropped = [], []
+        for (kind, name), value in changed.items():
+            knob = by_event.get((kind, name))
+            lanes = [r for r in self.lanes if knob is not None and knob_value(r, knob) is not None]
+            if not lanes:
+                dropped.append(name or kind)
+                continue
+            for r in lanes:
+                if knob_value(r, knob) != value:
+                    r.apply_event(kind, name, value)
+            applied.append(f"{knob.label} {value:.4g}")
+        if disturbance != DisturbanceState():
+            self._apply_disturbance(asdict(disturbance))
+            applied.append(f"disturbance x{disturbance.amplitude:g}")
+        kept_text = f"; kept: {', '.join(applied)}" if applied else "; nothing had been changed"
+        gone = f"; not used here, dropped: {', '.join(dropped)}" if dropped else ""
+        return kept_text + gone
 
     def _save(self, out_dir, fut: Future) -> None:
         out_dir = Path(out_dir) if out_dir is not None else default_folder(self.runs_dir, self.lanes)

@@ -35,6 +35,8 @@ from sandbox.references import REFERENCE_LAYOUT
 from sandbox.run.assembly import Assembly
 from sandbox.run.doors import door
 from sandbox.run.kernels import ATTITUDE, NON_FINITE, POSITION, TILT, divergence, write_row
+
+END_KINDS = {NON_FINITE: "non_finite", POSITION: "position", ATTITUDE: "attitude", TILT: "tilt"}  # and "cable"
 from sandbox.run.log import RunLog
 from sandbox.run.metrics import MetricsAccumulator
 from sandbox.run.result import ExitStatus, RunResult, Timings
@@ -72,6 +74,10 @@ class Runner:
         self.k = 0
         self.status = ExitStatus.RUNNING
         self.reason = ""
+        # What ended the run, for a reader that explains it (sandbox/report/diagnose.py): (kind, value,
+        # index) with kind one of END_KINDS, value the quantity that crossed its limit and index the
+        # quadrotor or cable it concerns (-1: the payload); None unless the run diverged or a cable broke.
+        self.end_cause: tuple[str, float, int] | None = None
         self.n = n = s.quadrotors.count
         plant, controller = assembly.plant, assembly.controller
         sensors, estimator, actuator, aero = assembly.sensors, assembly.estimator, assembly.actuator, assembly.aerodynamics
@@ -320,6 +326,7 @@ class Runner:
         self._events_seen = len(events)
         if self.a.scenario.cables.on_break == "stop" and self._stop_reason is None:
             e = new[0]
+            self.end_cause = ("cable", float(e["tension_N"]), int(e["cable"]))
             self._stop_reason = (f"t = {e['t_s']:.3f} s: cable {e['cable']} broke at {e['tension_N']:.2f} N > "
                                  f"cables.max_tension_N = {e['max_tension_N']:g} N")
 
@@ -339,6 +346,7 @@ class Runner:
             reason = f"divergence code {code}"
         self.status = ExitStatus.DIVERGED
         self.reason = f"t = {self.t:.3f} s: {reason}"
+        self.end_cause = (END_KINDS[code] if code in END_KINDS else "unknown", float(value), int(index))
         return False
 
     def run(self, progress=None) -> RunResult:

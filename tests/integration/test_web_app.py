@@ -23,7 +23,7 @@ GROUP_B = REPO / "scenarios" / "paper_group_b.yaml"
 
 @pytest.fixture
 def app(tmp_path):
-    a = App(GROUP_B, port=0, runs_dir=tmp_path / "runs")
+    a = App(GROUP_B, port=0, runs_dir=tmp_path / "runs", wait_for_page=False)  # no page opens in these tests
     yield a
     a.stop()
 
@@ -67,7 +67,8 @@ def test_refused_input_gives_the_message_beside_the_box_and_leaves_the_plant_unc
     events = list(app.runner.events)
     for text, words in (("50", "payload mass: 50 is out of range; allowed: [0.1, 10] kg"),
                         ("abc", "payload mass: not a number: 'abc'; allowed: [0.1, 10] kg"),
-                        ("nan", "payload mass: not a finite number"), ("", "payload mass: not a number: ''")):
+                        (".nan", "payload mass: not a finite number"), ("nan", "payload mass: not a number: 'nan'"),
+                        ("", "payload mass: not a number: ''")):
         w = type_into(app, "payload_mass", text)
         assert w.message.visible and words in w.message.content, (text, w.message.content)
         assert w.box.value == "5"
@@ -471,3 +472,86 @@ def test_the_background_loop_wakes_early_survives_an_error_and_stops_at_once():
     loop.stop()
     assert not loop.is_alive() and time.perf_counter() - start < 1.0
     assert len(calls) == 3
+
+
+HOVER = REPO / "scenarios" / "hover.yaml"
+
+
+def test_the_run_waits_for_its_first_page(tmp_path):
+    """Served, the runs start when a page connects: a user who opens the URL late sees t = 0."""
+    a = App(HOVER, port=0, runs_dir=tmp_path / "runs")
+    try:
+        for _ in range(5):
+            a.pacer.tick()
+            time.sleep(0.03)
+        assert a.state.t == 0.0 and a.state.waiting
+        a.controls.show_status(a.state)
+        assert "waiting for this page to start" in a.controls.status.content
+        a.page_opened()
+        a.pacer.tick()
+        time.sleep(0.05)
+        a.pacer.tick()
+        assert a.state.t > 0.0 and not a.state.waiting
+        assert [e["kind"] for e in a.runner.events] == ["speed"]  # waiting is no event: nothing to replay
+    finally:
+        a.stop()
+
+
+def test_a_diverged_run_says_why_and_offers_reset_not_pause(tmp_path):
+    """9.5 kg set live on a 1 kg model: the banner says what crossed which limit, what the last seconds
+    show (the live change among them), Pause and Single step are off, and both resets are offered."""
+    a = App(HOVER, port=0, runs_dir=tmp_path / "runs", wait_for_page=False,
+            overrides={"divergence.max_position_error_m": 0.3})
+    try:
+        a.advance(50)
+        a.set_payload_mass(9.5)
+        while a.advance(500):
+            pass
+        st = a.state
+        assert st.status == "diverged"
+        c = a.controls
+        c.sync(a.session)
+        c.show_status(st)
+        text = c.banner.content
+        assert c.banner.visible and "divergence.max_position_error_m, is 0.3 m" in text, text
+        assert "The payload was carried away" in text or "tipped over" in text, text
+        assert "payload weighs 9.50 kg; the controller's model says 1.00 kg" in text, text
+        assert "payload_mass was changed live to 9.5" in text, text
+        assert "**Reset, keep settings**" in text
+        assert c.pause.disabled and c.step.disabled and not c.reset.disabled and not c.reset_keep.disabled
+        a.reset(keep=True)
+        a.advance(1)
+        assert a.state.status == "running" and a.state.payload_mass == 9.5
+        c.sync(a.session)
+        assert not c.pause.disabled
+        assert "kept: payload mass 9.5" in a.state.message
+        a.reset()
+        a.advance(1)
+        assert a.state.payload_mass == 1.0 and a.state.message == ""
+    finally:
+        a.stop()
+
+
+def test_a_menu_choice_restarts_the_run_and_keeps_what_was_typed(tmp_path):
+    a = App(HOVER, port=0, runs_dir=tmp_path / "runs", wait_for_page=False)
+    try:
+        a.advance(5)
+        a.set_payload_mass(2.5)
+        a.set_tunable("h_x0", 2.0)
+        a.advance(5)
+        a.set_controller("adaptive_neuro")
+        a.advance(1)
+        assert a.state.controller == "adaptive_neuro" and a.state.t == a.runner.control_dt
+        assert a.state.payload_mass == 2.5 and a.runner.controller.tunables.get("h_x0") == 2.0
+        assert a.state.message.startswith("controller adaptive_neuro: the run restarted at t = 0; kept: ")
+        kept = [(e["step"], e["kind"], e["name"], e["value"]) for e in a.runner.events if e["kind"] not in ("speed", "pause")]
+        assert sorted(kept) == [(0, "payload_mass", "", 2.5), (0, "tunable", "h_x0", 2.0)]  # events at step 0: a save replays them
+        assert a.controls.mass.value == 2.5
+        a.set_compare("baseline")
+        a.advance(1)
+        assert [float(r.plant.payload_mass) for r in a.lanes] == [2.5, 2.5]
+        a.set_scenario("circle")
+        a.advance(1)
+        assert a.state.payload_mass == 1.0 and "with the file's values" in a.state.message
+    finally:
+        a.stop()
