@@ -39,7 +39,9 @@ def cmd_run(args) -> int:
     if args.scenario is None:
         raise ConfigError("run", "give a scenario file, or --replay-events SAVED_DIR (see `sandbox run --help`)")
     overrides = dict(_parse_set(item) for item in args.set or [])
-    scenario = scenario_of(args.scenario, args.controller, args.duration, args.seed, overrides)
+    files = _controller_files(args)
+    controller = args.controller if args.controller is not None or not files else files[0]
+    scenario = scenario_of(args.scenario, controller, args.duration, args.seed, overrides)
     from sandbox.api import make_runner  # the compiled stages: imported once the scenario is valid
 
     runner = make_runner(scenario)
@@ -80,6 +82,7 @@ def _replay_events(args, formats) -> int:
     if given:
         raise ConfigError("--replay-events", f"replays the saved scenario, seed, controller and events as they were; "
                           f"drop {', '.join(given)}")
+    _controller_files(args)  # a saved run of a controller from a file needs that file again
     saved = Path(args.replay_events)
     bar = update = None
 
@@ -212,7 +215,9 @@ def cmd_compare(args) -> int:
     overrides = dict(_parse_set(item) for item in args.set or [])
     if args.plant:
         overrides["plant.type"] = args.plant
-    controllers = [c.strip() for c in args.controllers.split(",") if c.strip()]
+    files = _controller_files(args)
+    named = args.controllers if args.controllers is not None else ",".join([*BUILTIN, *files])
+    controllers = [c.strip() for c in named.split(",") if c.strip()]
     allowed = ", ".join(controller_names())
     if not controllers:
         raise ConfigError("--controllers", f"name at least one controller; allowed: {allowed}")
@@ -308,7 +313,8 @@ def cmd_serve(args) -> int:
     if args.replay is not None:
         given = [flag for flag, value in (("SCENARIO", args.scenario), ("--controller", args.controller),
                                           ("--compare", args.compare), ("--atlas", args.atlas), ("--plant", args.plant),
-                                          ("--set", args.set), ("--duration", args.duration)) if value is not None]
+                                          ("--set", args.set), ("--duration", args.duration),
+                                          ("--controller-file", args.controller_file)) if value is not None]
         if given:
             raise ConfigError("--replay", f"plays a saved log as it was; drop {', '.join(given)}")
         from web.replay import serve_replay
@@ -320,8 +326,17 @@ def cmd_serve(args) -> int:
     if args.plant:
         overrides["plant.type"] = args.plant
     duration = WEB_DURATION_S if args.duration is None else args.duration
-    return serve(args.scenario or str(DEFAULT_WEB_SCENARIO), host=args.host, port=args.port, controller=args.controller,
+    files = _controller_files(args)
+    controller = args.controller if args.controller is not None or not files else files[0]
+    return serve(args.scenario or str(DEFAULT_WEB_SCENARIO), host=args.host, port=args.port, controller=controller,
                  duration=duration, overrides=overrides, compare=args.compare, atlas=args.atlas)
+
+
+def _controller_files(args) -> list[str]:
+    """Register each --controller-file PATH.py:Class; the names they are registered under."""
+    from sandbox.control.user_file import load_controller_file
+
+    return [load_controller_file(spec) for spec in getattr(args, "controller_file", None) or []]
 
 
 def _parse_set(item: str) -> tuple[str, object]:
@@ -352,6 +367,10 @@ SCENARIO_HELP = ("scenario file (YAML, docs/reference/scenarios.md); a name not 
 CONTROLLER_HELP = (f"controller: {', '.join(controller_names())}, or the import path of one of your own "
                    "(docs/guides/your-controller.md); default: the scenario's controller.name")
 
+CONTROLLER_FILE_HELP = ("a controller of your own from a Python file, PATH.py:ClassName, without packaging it "
+                        "(docs/guides/your-controller.md); it becomes the controller unless --controller names another. "
+                        "Only the command line imports a file: a scenario never does")
+
 
 def _many_runs_arguments(parser: argparse.ArgumentParser) -> None:
     """The options of the commands that run many runs (sweep, atlas): where, on what, and resuming."""
@@ -372,6 +391,7 @@ def build_parser() -> argparse.ArgumentParser:
                      help="re-run a saved run (e.g. the web app's Save) headless: its scenario, seed, controller and "
                      "live events at their steps; checks that the saved rows come back bit for bit (exit 1 if not)")
     run.add_argument("--controller", help=CONTROLLER_HELP)
+    run.add_argument("--controller-file", action="append", metavar="PATH.py:Class", help=CONTROLLER_FILE_HELP)
     run.add_argument("--duration", type=float, help="simulated seconds (default: the scenario's)")
     run.add_argument("--out", help="output folder (default: runs/<scenario>-<controller>)")
     run.add_argument("--seed", type=int, help="seed (default: the scenario's)")
@@ -382,9 +402,11 @@ def build_parser() -> argparse.ArgumentParser:
     run.set_defaults(func=cmd_run)
     compare = sub.add_parser("compare", help="run several controllers on one scenario; report.md and paper-style figures")
     compare.add_argument("scenario", help=SCENARIO_HELP)
-    compare.add_argument("--controllers", default=",".join(BUILTIN),
+    compare.add_argument("--controllers",
                          help=f"comma-separated, from: {', '.join(controller_names())} or import paths of your own "
-                              "(default: baseline,adaptive_neuro)")
+                              "(default: baseline,adaptive_neuro and each --controller-file's class)")
+    compare.add_argument("--controller-file", action="append", metavar="PATH.py:Class",
+                         help="a controller of your own from a Python file (PATH.py:ClassName), compared too")
     compare.add_argument("--out", required=True, help="output folder; one subfolder per controller")
     compare.add_argument("--plant", choices=["pybullet", "payload_only", "analytic"], help="override plant.type")
     compare.add_argument("--set", action="append", metavar="FIELD=VALUE", help="override a scenario field")
@@ -458,6 +480,8 @@ def build_parser() -> argparse.ArgumentParser:
     serve.add_argument("--host", default="127.0.0.1", help="interface to bind (default 127.0.0.1: this machine only)")
     serve.add_argument("--port", type=int, default=8080, help="port (0: any free port; the URL printed is the real one)")
     serve.add_argument("--controller", help=CONTROLLER_HELP)
+    serve.add_argument("--controller-file", action="append", metavar="PATH.py:Class",
+                       help=CONTROLLER_FILE_HELP + "; the Controller menu lists it")
     serve.add_argument("--duration", type=float, help="simulated seconds before the run ends (default 3600)")
     serve.add_argument("--compare", metavar="CONTROLLER",
                        help="run a second controller side by side on the same scenario, seed and disturbances")

@@ -111,7 +111,10 @@ def make_figures(logs: dict[str, tuple[dict, dict]]) -> dict[str, Figure]:
              [ad["m_max"]] * 3),
             ("inertia_phi_R", "J_bar", "phi_R", "kg m^2", "rad/s^2", "J0_bar and phi_bar_R (Fig. 3b)",
              list(payload["inertia_kgm2"]), list(ad["J_max"]))):
-        figures[stem] = estimate_figure(logs, f"{scenario['name']}: {title}", est, phi, unit, phi_unit, true, bound)
+        with_estimates = {name: log for name, log in logs.items() if est in log[0] and phi in log[0]}
+        if with_estimates:  # a controller of your own may log neither
+            figures[stem] = estimate_figure(with_estimates, f"{scenario['name']}: {title}", est, phi, unit, phi_unit,
+                                            true, bound)
     return figures
 
 

@@ -109,3 +109,75 @@ def test_a_script_registers_its_own_class_by_import_path():
     assert path.endswith(":test_a_script_registers_its_own_class_by_import_path.<locals>.Stiffer")
     sag, _ = _sag(8.0, name=path)
     assert sag == pytest.approx(_sag(16.0)[0], rel=1e-6)  # kp 8 doubled is kp 16
+
+
+# --------------------------------------------------------------------------- --controller-file
+HOLD = '''
+from sandbox.examples.team_pd import TeamPDController
+
+
+class HoldPID(TeamPDController):
+    """The example under another name, from a file that no package declares."""
+
+
+class NotAController:
+    pass
+'''
+
+
+def _sandbox(*args: str, cwd=REPO) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "sandbox.cli", *args], cwd=cwd, capture_output=True, text=True,
+                          timeout=300)
+
+
+def test_a_controller_file_runs_without_packaging_and_flies_as_its_class_does(tmp_path):
+    """`--controller-file hold.py:HoldPID` runs the class of a file nothing declared; it flies the same
+    log as the packaged example it derives from (same settings, same seed), bit for bit."""
+    (tmp_path / "hold.py").write_text(HOLD)
+    mine = _sandbox("run", HOVER, "--controller-file", f"{tmp_path / 'hold.py'}:HoldPID", "--duration", "0.5",
+                    "--out", str(tmp_path / "mine"))
+    assert mine.returncode == 0, mine.stderr
+    packaged = _sandbox("run", HOVER, "--controller", "team_pd", "--duration", "0.5", "--out", str(tmp_path / "pkg"))
+    assert packaged.returncode == 0, packaged.stderr
+    with np.load(tmp_path / "mine" / "log.npz") as a, np.load(tmp_path / "pkg" / "log.npz") as b:
+        assert np.array_equal(a["x0"], b["x0"]) and np.array_equal(a["thrust_cmd"], b["thrust_cmd"])
+    assert '"controller": "HoldPID"' in (tmp_path / "mine" / "metrics.json").read_text()
+
+
+@pytest.mark.parametrize("spec,words", [
+    ("hold.py", "expected PATH.py:ClassName, got 'hold.py'"),
+    ("nothere.py:HoldPID", "file not found: nothere.py"),
+    ("hold.txt:HoldPID", "expected a Python file (.py)"),
+    ("hold.py:Missing", "no class 'Missing' in hold.py; classes defined there: HoldPID, NotAController"),
+    ("hold.py:NotAController", "NotAController needs a `Settings` msgspec.Struct class attribute"),
+    ("broken.py:X", "importing broken.py failed: ZeroDivisionError: division by zero"),
+    ("hold.py:baseline", "'baseline' is a built-in controller's name"),
+])
+def test_a_bad_controller_file_gives_one_line(tmp_path, spec, words):
+    (tmp_path / "hold.py").write_text(HOLD)
+    (tmp_path / "hold.txt").write_text(HOLD)
+    (tmp_path / "broken.py").write_text("x = 1 / 0\n")
+    result = _sandbox("run", str(REPO / HOVER), "--controller-file", spec, "--duration", "0.1",
+                      "--out", str(tmp_path / "out"), cwd=tmp_path)
+    assert result.returncode == 2 and "Traceback" not in result.stderr, result.stderr
+    assert result.stderr.startswith("error: --controller-file: ") and words in result.stderr, result.stderr
+    assert len(result.stderr.splitlines()) == 1 and not (tmp_path / "out").exists()
+
+
+def test_a_scenario_cannot_name_a_file_controller_by_itself(tmp_path):
+    """Without the flag the class name is unknown: only the command line imports a file."""
+    (tmp_path / "hold.py").write_text(HOLD)
+    result = _sandbox("run", HOVER, "--controller", "HoldPID", "--duration", "0.1", "--out", str(tmp_path / "o"))
+    assert result.returncode == 2 and "unknown controller 'HoldPID'" in result.stderr, result.stderr
+
+
+def test_compare_and_serve_list_a_controller_file(tmp_path):
+    from sandbox.control.user_file import load_controller_file
+
+    (tmp_path / "hold_web.py").write_text(HOLD)
+    name = load_controller_file(f"{tmp_path / 'hold_web.py'}:HoldPID")
+    assert name == "HoldPID" and "HoldPID" in controller_names()  # what the web's Controller menu lists
+    result = _sandbox("compare", HOVER, "--controller-file", f"{tmp_path / 'hold_web.py'}:HoldPID",
+                      "--set", "duration_s=0.2", "--out", str(tmp_path / "cmp"))
+    assert result.returncode == 0, result.stderr
+    assert sorted(p.name for p in (tmp_path / "cmp").iterdir() if p.is_dir()) == ["HoldPID", "adaptive_neuro", "baseline"]
