@@ -123,9 +123,20 @@ def cmd_plot(args) -> int:
 
     formats = parse_formats(args.format)
     run_dir = Path(args.run_dir)
-    if not (run_dir / "log.npz").is_file():
-        raise ConfigError("run_dir", f"no log.npz in {run_dir}; give the folder a `sandbox run` wrote")
-    for path in write_run_plots(run_dir, formats):
+    runs = sorted(p.parent.name for p in run_dir.glob("*/log.npz"))
+    if not (run_dir / "log.npz").is_file() and not runs:
+        raise ConfigError("run_dir", f"no log.npz in {run_dir} nor in its subfolders; give the folder a `sandbox run`, "
+                          "`sandbox compare` or a side-by-side web save wrote")
+    paths = []
+    if (run_dir / "log.npz").is_file():
+        paths += write_run_plots(run_dir, formats)
+    else:  # one subfolder per controller: each run's figures, and the comparison's beside them
+        from sandbox.report.compare import write_figures
+
+        for name in runs:
+            paths += write_run_plots(run_dir / name, formats)
+        paths += write_figures(run_dir, runs, formats)
+    for path in paths:
         print(path)
     return EXIT_OK
 
@@ -173,7 +184,7 @@ def cmd_export(args) -> int:
 def _parse_size(text: str) -> tuple[int, int]:
     parts = text.lower().split("x")
     if len(parts) != 2 or not all(p.strip().isdigit() for p in parts):
-        raise ConfigError("--size", f"expected WIDTHxHEIGHT in pixels, e.g. 960x540; got '{text}'")
+        raise ConfigError("--size", f"expected WIDTHxHEIGHT in pixels, e.g. 1280x720; got '{text}'")
     return int(parts[0]), int(parts[1])
 
 
@@ -424,8 +435,9 @@ def build_parser() -> argparse.ArgumentParser:
     check.set_defaults(func=cmd_crosscheck)
 
     plot = sub.add_parser("plot", help="write the figures of a finished run (PNG at 300 dpi; PDF/SVG with --format)")
-    plot.add_argument("run_dir", help="a folder `sandbox run` (or compare, or the web app's Save) wrote: it holds "
-                      "log.npz and metrics.json")
+    plot.add_argument("run_dir", help="a folder `sandbox run` or the web app's Save wrote (log.npz, metrics.json), "
+                      "or one with a subfolder per controller (`sandbox compare`, a side-by-side Save): each run's "
+                      "figures and the comparison's; live events are marked")
     plot.add_argument("--format", metavar="png,pdf,svg", help="figure formats, comma-separated (default png, 300 dpi)")
     plot.set_defaults(func=cmd_plot)
     render = sub.add_parser("render", help="a finished run as a video (MP4 or GIF), drawn offscreen, the camera "
@@ -433,7 +445,7 @@ def build_parser() -> argparse.ArgumentParser:
     render.add_argument("run_dir", help="a folder with log.npz, as `sandbox run --out DIR` writes")
     render.add_argument("--out", help="run.mp4 or run.gif (default DIR/run.mp4)")
     render.add_argument("--fps", type=int, default=30, help="video frames per second (default 30)")
-    render.add_argument("--size", default="960x540", help="WIDTHxHEIGHT in pixels (default 960x540; even for MP4)")
+    render.add_argument("--size", default="1280x720", help="WIDTHxHEIGHT in pixels (default 1280x720; even for MP4)")
     render.add_argument("--start", type=float, help="first simulated second shown (default: the run's start)")
     render.add_argument("--end", type=float, help="simulated second where the video ends (default: the run's end)")
     render.add_argument("--speed", type=float, default=1.0,

@@ -169,7 +169,7 @@ def serve(scenario, host: str = "127.0.0.1", port: int = 8080, controller: str |
         raise ConfigError("--compare", str(exc)) from None
     names = app.controller_name + (f" vs {app.compare_name}" if app.compare_name else "")
     print(f"sandbox serve: {app.url}  ({app.scenario_name}, {names}; Ctrl-C to stop)", flush=True)
-    return run_until_interrupted(app, _mass_lines(app.session))
+    return run_until_interrupted(app, _event_lines(app.session))
 
 
 def check_controller_flag(flag: str, name: str) -> None:
@@ -179,16 +179,35 @@ def check_controller_flag(flag: str, name: str) -> None:
         raise ConfigError(flag, str(exc)) from None
 
 
-def _mass_lines(session: Session):
-    """A log line per applied plant-mass change, with the queue -> plant latency."""
-    last: list[float | None] = [None]
+def _event_lines(session: Session):
+    """The server log: a line per live event of every run on screen (what `sandbox plot` marks), a
+    line per new set of runs (reset, controller, scenario, ...), and the plant-mass changes' queue
+    -> plant latency."""
+    from sandbox.report.labels import event_label
+
+    seen = {"epoch": session.epoch, "counts": [0] * len(session.lanes), "latencies": 0}
 
     def poll() -> None:
-        st = session.state
-        if st.payload_mass != last[0]:
-            lat = (f" (queued -> applied {session.mass_latency_s[-1] * 1e3:.1f} ms, "
-                   f"{session.mass_latency_steps[-1]} control steps)") if session.mass_latency_s else ""
-            print(f"plant payload mass {st.payload_mass:.3f} kg at t = {st.t:.3f} s{lat}", flush=True)
-            last[0] = st.payload_mass
+        with session.lock:
+            lanes = list(session.lanes)
+            epoch, message = session.epoch, session.notices.message
+            events = [list(r.events) for r in lanes]
+            latencies = list(session.mass_latency_s), list(session.mass_latency_steps)
+        if epoch != seen["epoch"]:
+            names = " vs ".join(r.scenario.controller.name for r in lanes)
+            print(f"new run: {session.scenario_name} [{names}]" + (f" ({message})" if message else ""), flush=True)
+            seen["epoch"], seen["counts"] = epoch, [0] * len(lanes)
+        for i, (r, evs) in enumerate(zip(lanes, events)):
+            who = f" [{r.scenario.controller.name}]" if len(lanes) > 1 else ""
+            for e in evs[seen["counts"][i]:]:
+                if e["step"] == 0 and e["kind"] in ("speed", "pause"):
+                    continue  # the run's starting pace
+                lat = ""
+                if e["kind"] == "payload_mass" and i == 0 and len(latencies[0]) > seen["latencies"]:
+                    lat = (f" (queued -> applied {latencies[0][-1] * 1e3:.1f} ms, "
+                           f"{latencies[1][-1]} control steps)")
+                    seen["latencies"] = len(latencies[0])
+                print(f"event at t = {e['t']:.3f} s{who}: {event_label(e)}{lat}", flush=True)
+            seen["counts"][i] = len(evs)
 
     return poll

@@ -10,7 +10,7 @@ above m_max reads as what it is.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Callable
 
 import numpy as np
@@ -18,33 +18,56 @@ import viser
 import viser.uplot as uplot
 
 from sandbox.core.conventions import rotation_angle
+from sandbox.report.labels import controller_label, timed_events
 
 PLOT_SECONDS = 10.0
 PLOT_POINTS = 400
 PLOTS_ORDER = 100  # below the controls (web/controls.py ORDER)
 COLORS = ("#d62728", "#2ca02c", "#1f77b4", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2", "#7f7f7f")
+# The second run side by side: another family of colours (and dashed), so no curve of one run can be
+# taken for the other's.
+COLORS_SIDE = ("#ff9e1b", "#17becf", "#b07aa1", "#bcbd22", "#f1ce63", "#86bcb6", "#ff9d9a", "#79706e")
 TRUE = "#000000"
 BOUND = "#888888"
+EVENTS = "#555555"
+RECENT_EVENTS = 4  # live changes listed under the plots
 
 
 @dataclass
 class Window:
-    """One run's last rows: times t (m,) and get(name) -> (m, ...) rows of the same steps."""
+    """One run's last rows: times t (m,) and get(name) -> (m, ...) rows of the same steps, and the
+    run's live events (Runner.apply_event's records)."""
 
     t: np.ndarray
     get: Callable[[str], np.ndarray]
     has: Callable[[str], bool]
+    events: list = field(default_factory=list)
 
 
 def live_window(runner, seconds: float = PLOT_SECONDS) -> Window:
     log = runner.log
     keep = int(seconds / runner.control_dt)
-    return Window(log.channel("t", last=keep), lambda name: log.channel(name, last=keep), lambda name: name in log)
+    return Window(log.channel("t", last=keep), lambda name: log.channel(name, last=keep), lambda name: name in log,
+                  runner.events)
 
 
-def log_window(channels: dict, row: int, control_dt: float, seconds: float = PLOT_SECONDS) -> Window:
+def log_window(channels: dict, row: int, control_dt: float, seconds: float = PLOT_SECONDS,
+               events: list | None = None) -> Window:
     lo = max(0, row + 1 - int(seconds / control_dt))
-    return Window(channels["t"][lo:row + 1], lambda name: channels[name][lo:row + 1], lambda name: name in channels)
+    return Window(channels["t"][lo:row + 1], lambda name: channels[name][lo:row + 1], lambda name: name in channels,
+                  events or [])
+
+
+def event_spikes(grid: np.ndarray, marks: list[tuple[float, str]]) -> np.ndarray:
+    """A series on the 0..1 `events` scale: a spike from 0 to 1 at the grid point of each event in
+    the window, NaN (no line) elsewhere, so each live change reads as a vertical mark."""
+    out = np.full(len(grid), np.nan)
+    for t, _ in marks:
+        if len(grid) < 3 or not grid[0] <= t <= grid[-1]:
+            continue
+        i = int(np.clip(np.searchsorted(grid, t), 1, len(grid) - 2))
+        out[i - 1], out[i], out[i + 1] = 0.0, 1.0, 0.0
+    return out
 
 
 @dataclass(frozen=True)
@@ -69,15 +92,17 @@ class PlotSpec:
 def _series(spec: PlotSpec, labels, true_label=None, bounds=()) -> tuple:
     out = [uplot.Series(label="t [s]")]
     for lane, name in enumerate(spec.names):
-        suffix = f" ({name})" if len(spec.names) > 1 else ""
+        suffix = f" ({controller_label(name)})" if len(spec.names) > 1 else ""
         for i, label in enumerate(labels):
             # The ignore: viser's Series type has no None for `dash`; None (sent as null) is uPlot's solid line.
-            out.append(uplot.Series(label=label + suffix, stroke=COLORS[i % len(COLORS)], width=1.5,
+            palette = COLORS_SIDE if lane else COLORS
+            out.append(uplot.Series(label=label + suffix, stroke=palette[i % len(palette)], width=1.5,
                                     dash=(6.0, 4.0) if lane else None))  # type: ignore[typeddict-item]
     if true_label:
         out.append(uplot.Series(label=true_label, stroke=TRUE, width=1.5, dash=(2.0, 3.0)))
     for label in bounds:
         out.append(uplot.Series(label=label, stroke=BOUND, width=1.0, dash=(8.0, 3.0, 2.0, 3.0)))
+    out.append(uplot.Series(label="live change", stroke=EVENTS, width=1.0, scale="events", spanGaps=False))
     return tuple(out)
 
 
@@ -85,6 +110,9 @@ class Plots:
     def __init__(self, server: viser.ViserServer, folder_label: str = "Plots"):
         self.gui = server.gui
         self.folder = self.gui.add_folder(folder_label, order=PLOTS_ORDER)
+        with self.folder:
+            self.key = self.gui.add_markdown("")  # side by side: which run is solid, which dashed
+            self.events = self.gui.add_markdown("")  # the last live changes, in words
         self.handles: dict[str, viser.GuiUplotHandle] = {}
         self.spec: PlotSpec | None = None
 
@@ -92,7 +120,8 @@ class Plots:
         with self.folder:
             self.handles[key] = self.gui.add_uplot(
                 data=tuple(np.zeros(1) for _ in series), series=series, title=title, aspect=2.0,
-                scales={"x": uplot.Scale(time=False, auto=True), "y": uplot.Scale(auto=True)})
+                scales={"x": uplot.Scale(time=False, auto=True), "y": uplot.Scale(auto=True),
+                        "events": uplot.Scale(auto=False, range=(0.0, 1.0))})
 
     def rebuild(self, runners) -> None:
         """The charts for these runs (live); kept when their series are the same."""
@@ -107,17 +136,21 @@ class Plots:
             h.remove()
         self.handles = {}
         names = spec.names
-        how = f" — solid {names[0]}, dashed {names[1]}" if len(names) > 1 else ""
-        self._add("pos", "payload position error e_x0 [m]" + how, _series(spec, ("x", "y", "z")))
-        self._add("att", "payload attitude error [deg]" + how, _series(spec, ("angle(R0, R0d)",)))
+        # Which run is which is said once, above the charts: a title naming both is clipped at the panel's width.
+        key = (f"solid: **{controller_label(names[0])}**, dashed: **{controller_label(names[1])}**"
+               if len(names) > 1 else "")
+        if self.key.content != key:
+            self.key.content = key
+        self._add("pos", "payload position error e_x0 [m]", _series(spec, ("x", "y", "z")))
+        self._add("att", "payload attitude error [deg]", _series(spec, ("angle(R0, R0d)",)))
         m_bounds = ("m_min (bound)", "m_max (bound)") if spec.m_bounds else ()
-        self._add("mass", "m_bar [kg] against the plant's true mass" + how,
+        self._add("mass", "m_bar [kg] against the plant's true mass",
                   _series(spec, ("m_bar x", "m_bar y", "m_bar z"), "true m0", m_bounds))
         J_bounds = ("J_max xx", "J_max yy", "J_max zz") if spec.J_max else ()
-        self._add("J", "J_bar diagonal [kg m^2]" + how, _series(spec, ("J_xx", "J_yy", "J_zz"), None, J_bounds))
-        self._add("T", "cable tensions [N]" + how, _series(spec, tuple(f"T{i}" for i in range(spec.n))))
+        self._add("J", "J_bar diagonal [kg m^2]", _series(spec, ("J_xx", "J_yy", "J_zz"), None, J_bounds))
+        self._add("T", "cable tensions [N]", _series(spec, tuple(f"T{i}" for i in range(spec.n))))
         if spec.wind:
-            self._add("wind", "wind at the payload [m/s] (world x, y, z)" + how, _series(spec, ("w_x", "w_y", "w_z")))
+            self._add("wind", "wind at the payload [m/s] (world x, y, z)", _series(spec, ("w_x", "w_y", "w_z")))
         self.spec = spec
 
     def update_live(self, runners) -> None:
@@ -157,15 +190,21 @@ class Plots:
 
         spec, h = self.spec, self.handles
         const = lambda v: np.full(len(grid), float(v))  # noqa: E731
-        h["pos"].data = (grid, *each("e_x0", 3))
+        marks = timed_events(windows[0].events)  # the first run's: side by side, every change acts on both
+        spikes = event_spikes(grid, marks)
+        h["pos"].data = (grid, *each("e_x0", 3), spikes)
         h["att"].data = (grid, *each("", 1, lambda w, idx: np.rad2deg(rotation_angle(w.get("R0")[idx],
-                                                                                      w.get("R0_ref")[idx]))))
+                                                                                      w.get("R0_ref")[idx]))), spikes)
         bounds = [const(v) for v in spec.m_bounds] if spec.m_bounds else []
-        h["mass"].data = (grid, *each("m_bar", 3), lane("payload_mass_true", 0, 1)[0], *bounds)
-        h["J"].data = (grid, *each("J_bar", 3), *([const(v) for v in spec.J_max] if spec.J_max else []))
-        h["T"].data = (grid, *each("tension", spec.n))
+        h["mass"].data = (grid, *each("m_bar", 3), lane("payload_mass_true", 0, 1)[0], *bounds, spikes)
+        h["J"].data = (grid, *each("J_bar", 3), *([const(v) for v in spec.J_max] if spec.J_max else []), spikes)
+        h["T"].data = (grid, *each("tension", spec.n), spikes)
         if spec.wind:
-            h["wind"].data = (grid, *self._payload_wind(windows, rows, grid))
+            h["wind"].data = (grid, *self._payload_wind(windows, rows, grid), spikes)
+        text = ("live changes: " + "; ".join(f"t = {t:.2f} s {words}" for t, words in marks[-RECENT_EVENTS:])
+                if marks else "")
+        if self.events.content != text:
+            self.events.content = text
 
     @staticmethod
     def _payload_wind(windows, rows, grid) -> list[np.ndarray]:

@@ -249,7 +249,8 @@ class ReplayApp:
                        ch["rotor_at_limit"][row] if "rotor_at_limit" in ch else None)
             rows.append(row)
         if plots:
-            self.plots.update([log_window(r.channels, row, r.control_dt) for r, row in zip(self.selected, rows)])
+            self.plots.update([log_window(r.channels, row, r.control_dt, events=r.meta.get("events", []))
+                               for r, row in zip(self.selected, rows)])
         self.frames += 1
         return rows
 

@@ -30,7 +30,7 @@ PATH_DECIMATE = 25  # one path point every 25 control steps (20 Hz at 500 Hz con
 TRAJ_SECONDS, TRAJ_DT = 30.0, 0.05
 # Shadows double the render passes; a software-rendered (headless) client then lags by seconds.
 NO_SHADOW = {"cast_shadow": False, "receive_shadow": False}
-GHOST_RGB, GHOST_OPACITY = (110, 120, 200), 0.4
+GHOST_RGB, GHOST_OPACITY = (95, 115, 235), 0.75  # a lighter copy in blue, opaque enough to read on any renderer
 WIND_M_PER_MPS = 0.1  # arrow length per m/s of wind (a 5 m/s wind: half a metre)
 WIND_RGB = (0, 170, 200)
 ROTOR_RGB = {"front": (230, 80, 60), "back": (60, 60, 60), "top": (255, 210, 0), "bottom": (0, 200, 255)}

@@ -20,6 +20,7 @@ from sandbox.config.load import load_scenario
 from sandbox.core.conventions import rpy_from_matrix
 from sandbox.run.log import read_log
 from sandbox.report import style
+from sandbox.report.labels import controller_label, scenario_label, timed_events
 
 COLORS = style.CONTROLLER_COLORS
 
@@ -103,7 +104,7 @@ def write_figures(out: Path, controllers: list[str], formats=style.DEFAULT_FORMA
 def make_figures(logs: dict[str, tuple[dict, dict]]) -> dict[str, Figure]:
     """{file stem: figure} from {controller: (channels, meta)} of runs on one scenario."""
     scenario = next(iter(logs.values()))[1]["scenario"]
-    figures = {"tracking": tracking_figure(logs, scenario["name"])}
+    figures = {"tracking": tracking_figure(logs, scenario_label(scenario["name"]))}
     ad = scenario["controller"]["adaptation"]
     payload = scenario["payload"]
     for stem, est, phi, unit, phi_unit, title, true, bound in (
@@ -113,8 +114,17 @@ def make_figures(logs: dict[str, tuple[dict, dict]]) -> dict[str, Figure]:
              list(payload["inertia_kgm2"]), list(ad["J_max"]))):
         with_estimates = {name: log for name, log in logs.items() if est in log[0] and phi in log[0]}
         if with_estimates:  # a controller of your own may log neither
-            figures[stem] = estimate_figure(with_estimates, f"{scenario['name']}: {title}", est, phi, unit, phi_unit,
+            figures[stem] = estimate_figure(with_estimates, f"{scenario_label(scenario['name'])}: {title}", est, phi, unit, phi_unit,
                                             true, bound)
+    # The runs' live events (a side-by-side web save applies each to both runs): once if they are
+    # the same for every run, else each run's in its colour.
+    marks = {name: timed_events(meta.get("events", [])) for name, (_, meta) in logs.items()}
+    same = all(m == next(iter(marks.values())) for m in marks.values())
+    for fig in figures.values():
+        for name, (_, meta) in logs.items():
+            style.mark_events(fig.axes, meta.get("events", []), color=None if same else COLORS.get(name))
+            if same:
+                break
     return figures
 
 
@@ -124,8 +134,8 @@ def tracking_figure(logs, scenario: str) -> Figure:
     for name, (ch, _) in logs.items():
         rpy = np.rad2deg(rpy_from_matrix(ch["R0"]))
         for j, axis in enumerate(style.AXIS_NAMES):
-            axes[j].plot(ch["t"], ch["x0"][:, j], color=COLORS.get(name), label=name, lw=style.APPLIED["lw"])
-            axes[3 + j].plot(ch["t"], rpy[:, j], color=COLORS.get(name), label=name, lw=style.APPLIED["lw"])
+            axes[j].plot(ch["t"], ch["x0"][:, j], color=COLORS.get(name), label=controller_label(name), lw=style.APPLIED["lw"])
+            axes[3 + j].plot(ch["t"], rpy[:, j], color=COLORS.get(name), label=controller_label(name), lw=style.APPLIED["lw"])
     ch = next(iter(logs.values()))[0]
     rpy_ref = np.rad2deg(rpy_from_matrix(ch["R0_ref"]))
     for j, axis in enumerate(style.AXIS_NAMES):
@@ -145,8 +155,8 @@ def estimate_figure(logs, title: str, est: str, phi: str, unit: str, phi_unit: s
     fig, grid = style.figure(11.0, 3, 1.7, title, cols=2, wspace_in=0.95)
     for name, (ch, _) in logs.items():
         for j in range(3):
-            grid[j][0].plot(ch["t"], ch[est][:, j], color=COLORS.get(name), label=name, lw=style.APPLIED["lw"])
-            grid[j][1].plot(ch["t"], ch[phi][:, j], color=COLORS.get(name), label=name, lw=style.APPLIED["lw"])
+            grid[j][0].plot(ch["t"], ch[est][:, j], color=COLORS.get(name), label=controller_label(name), lw=style.APPLIED["lw"])
+            grid[j][1].plot(ch["t"], ch[phi][:, j], color=COLORS.get(name), label=controller_label(name), lw=style.APPLIED["lw"])
     ch = next(iter(logs.values()))[0]
     symbol = {"m_bar": "m0_bar", "J_bar": "J0_bar"}[est]
     for j, axis in enumerate(style.AXIS_NAMES):

@@ -158,3 +158,60 @@ def axis_label(name: str, table: dict[str, tuple[str, str]] = FIELDS) -> str:
     `--set` path show."""
     description, unit = describe(name, table)
     return f"{description} ({unit})" + (f"\n{name}" if table is FIELDS else "")
+
+
+# --------------------------------------------------------------------------- live events, in words
+_EVENT_TEXT = {
+    "payload_mass": lambda name, v: f"m0 {v:.4g} kg",
+    "tunable": lambda name, v: f"{name} {v:.4g}",
+    "disturbance": lambda name, v: f"{name.replace('_', ' ')} x{v:.3g}",
+    "pause": lambda name, v: "pause" if v else "resume",
+    "speed": lambda name, v: f"speed {name}",
+    "noise_scale": lambda name, v: f"noise x{v:.3g}",
+    "wind_speed": lambda name, v: f"wind {v:.3g} m/s",
+    "turbulence": lambda name, v: f"W20 {v:.3g} m/s",
+    "motor_tau": lambda name, v: f"motor tau {v * 1e3:.3g} ms",
+}
+
+
+def event_label(event: dict) -> str:
+    """A live event (Runner.apply_event's record) in a few words: "m0 7.5 kg", "h_x0 2", "pause"."""
+    text = _EVENT_TEXT.get(event["kind"])
+    return text(event["name"], event["value"]) if text else f"{event['kind']} {event['name']} {event['value']:.4g}"
+
+
+def timed_events(events: list[dict]) -> list[tuple[float, str]]:
+    """(t, label) of the events worth marking on a time axis, those at one step joined: every
+    change made during the run; at step 0 only what is not the run's starting pace (settings kept
+    from an earlier run are changes too)."""
+    by_step: dict[int, tuple[float, list[str]]] = {}
+    for e in events:
+        if e["step"] == 0 and e["kind"] == "speed" or e["step"] == 0 and e["kind"] == "pause" and e["value"]:
+            continue
+        t, labels = by_step.setdefault(e["step"], (e["t"], []))
+        labels.append(event_label(e))
+    return [(t, ", ".join(labels)) for _, (t, labels) in sorted(by_step.items())]
+
+
+# --------------------------------------------------------------------------- runs, in words
+# Figures and videos name controllers and scenarios as people do; the code names stay in file
+# and folder names (runs/<scenario>-<controller>/), where a script looks for them.
+CONTROLLER_LABELS = {"baseline": "baseline (Lee 2018)", "adaptive_neuro": "adaptive-neuro",
+                     "team_pd": "team PD (example)"}
+SCENARIO_LABELS = {
+    "paper_group_a": "group A", "paper_group_b": "group B", "paper_group_c": "group C",
+    "paper_group_a_cable": "group A (cable plant)", "paper_group_b_cable": "group B (cable plant)",
+    "paper_group_c_cable": "group C (cable plant)", "group_b_open_ended": "group B, open-ended",
+    "realistic_hover": "hover, realistic stages", "realistic_figure8": "figure eight, realistic stages",
+    "figure8": "figure eight", "four_quads_uneven": "four quadrotors, uneven",
+}
+
+
+def controller_label(name: str) -> str:
+    """'adaptive-neuro' for adaptive_neuro; a controller of your own keeps its name."""
+    return CONTROLLER_LABELS.get(name, name)
+
+
+def scenario_label(name: str) -> str:
+    """'group B (cable plant)' for paper_group_b_cable; another scenario's name with spaces."""
+    return SCENARIO_LABELS.get(name, name.replace("_", " "))

@@ -18,6 +18,7 @@ from sandbox.run.log import read_log
 from sandbox.run.metrics import attitude_error_deg, position_error_m
 from sandbox.plant.urdf_params import read_quadrotor, resolve_urdf
 from sandbox.report import style
+from sandbox.report.labels import controller_label, scenario_label
 
 WIDTH_IN = 9.0
 ROW_IN = {"position": 1.9, "errors": 2.0, "tensions": 3.2, "thrusts": 3.2}  # height of one axes, inches
@@ -26,8 +27,8 @@ COMPRESSION_NOTE = "compression"  # the word the tensions note always contains (
 
 
 def _figure(name: str, meta: dict) -> tuple[Figure, list]:
-    scenario = meta.get("scenario", {}).get("name", "?")
-    title = f"{scenario} | controller {meta.get('controller', '?')} | {meta.get('status', '?')}"
+    scenario = scenario_label(meta.get("scenario", {}).get("name", "?"))
+    title = f"{scenario} | {controller_label(meta.get('controller', '?'))} | {meta.get('status', '?')}"
     if meta.get("reason"):  # a divergence says when and why; worth reading next to the curves
         title += f"\n{meta['reason']}"
     fig, grid = style.figure(WIDTH_IN, ROWS[name], ROW_IN[name], title)
@@ -108,8 +109,13 @@ def thrusts_figure(ch: dict, meta: dict) -> Figure:
 
 
 def make_run_figures(channels: dict, meta: dict) -> dict[str, Figure]:
-    return {"position": position_figure(channels, meta), "errors": errors_figure(channels, meta),
-            "tensions": tensions_figure(channels, meta), "thrusts": thrusts_figure(channels, meta)}
+    """The four figures, each with the run's live events (a web session's changes of mass,
+    disturbance, gains, pause) marked where they happened."""
+    figures = {"position": position_figure(channels, meta), "errors": errors_figure(channels, meta),
+               "tensions": tensions_figure(channels, meta), "thrusts": thrusts_figure(channels, meta)}
+    for fig in figures.values():
+        style.mark_events(fig.axes, meta.get("events", []))
+    return figures
 
 
 def write_run_plots(run_dir: Path, formats=style.DEFAULT_FORMATS) -> list[Path]:

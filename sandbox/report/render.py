@@ -28,6 +28,7 @@ import numpy as np
 from sandbox.core.errors import ConfigError
 from sandbox.run.log import read_log
 from sandbox.report import geometry as geo
+from sandbox.report.labels import controller_label, scenario_label
 from sandbox.report.export import require_run_dir
 
 if TYPE_CHECKING:  # mplot3d ships no type information: its axes are Any to mypy
@@ -38,14 +39,15 @@ VIEW_ELEV_DEG, VIEW_AZIM_DEG = 22.0, -58.0
 TRAIL_POINTS = 1500  # the flown trail and the reference path are decimated to about this many points
 MARGIN_M = 0.35  # view half-width beyond the farthest quadrotor
 ZOOM = 1.1  # the 3D box nearly fills the frame (more clips the x axis labels)
-FIGURE_WIDTH_IN = 9.6  # the frame is drawn as a 9.6 in wide figure whatever its pixel size
+FIGURE_WIDTH_IN = 9.6  # the frame is drawn as a figure this wide (inches), or narrower for a small frame:
+MIN_DPI = 110.0  # at least this many pixels per inch, so 7 pt text is at least 10.7 px high and readable
 
 
 @dataclass(frozen=True)
 class RenderSpec:
     fps: int = 30
-    width: int = 960
-    height: int = 540
+    width: int = 1280
+    height: int = 720
     t_start: float | None = None  # None: the run's first row
     t_end: float | None = None  # None: the end of the run's last control period
     speed: float = 1.0  # simulated seconds per video second
@@ -114,10 +116,12 @@ class FrameDrawer:
         step = max(1, len(channels["t"]) // TRAIL_POINTS)
         self.trail_step = step
 
-        # A figure 9.6 in wide at width / 9.6 dpi: text and lines keep their proportions at any size.
-        dpi = spec.width / FIGURE_WIDTH_IN
+        # A figure 9.6 in wide at width / 9.6 dpi keeps text and lines in proportion to the frame; a
+        # frame under 9.6 * MIN_DPI px wide is drawn narrower instead, so its text stays readable.
+        width_in = min(FIGURE_WIDTH_IN, spec.width / MIN_DPI)
+        dpi = spec.width / width_in
         self.size = (spec.height, spec.width)
-        self.fig = Figure(figsize=(FIGURE_WIDTH_IN, spec.height / dpi), dpi=dpi)
+        self.fig = Figure(figsize=(width_in, spec.height / dpi), dpi=dpi)
         self.canvas = FigureCanvasAgg(self.fig)
         # add_axes is typed as returning a 2-D Axes; with projection="3d" it is an Axes3D (untyped).
         ax = self.ax = cast("Axes3D", self.fig.add_axes((0.0, 0.0, 1.0, 1.0), projection="3d"))
@@ -143,7 +147,8 @@ class FrameDrawer:
         self.cables = Line3DCollection([], linewidths=1.6)
         for artist in (self.ghost, self.cables, self.arms, self.discs, self.bodies, self.payload):
             ax.add_collection3d(artist, autolim=False)  # the view follows the payload instead
-        title = f"{meta.get('scenario', {}).get('name', '?')} | {meta.get('controller', '?')}"
+        title = (f"{scenario_label(meta.get('scenario', {}).get('name', '?'))} | "
+                 f"{controller_label(meta.get('controller', '?'))}")
         self.fig.text(0.01, 0.98, title, fontsize=9, va="top")
         self.clock = self.fig.text(0.01, 0.93, "", fontsize=9, va="top", family="monospace")
         self.fig.text(0.99, 0.98, "blue dashed: reference path, blue frame: desired pose, dark: flown trail;\n"

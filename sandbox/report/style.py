@@ -21,6 +21,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal
 
 from sandbox.core.errors import ConfigError
+from sandbox.report.labels import timed_events
 
 if TYPE_CHECKING:  # matplotlib takes about 0.4 s to import: `figure` imports it, parse_formats need not
     from matplotlib.figure import Figure
@@ -129,3 +130,21 @@ def save(fig: Figure, stem: Path, formats=DEFAULT_FORMATS) -> list[Path]:
         fig.savefig(path, format=fmt, dpi=DPI, metadata=metadata)
         paths.append(path)
     return paths
+
+
+# --------------------------------------------------------------------------- live events
+EVENT_LINE = {"color": "0.35", "lw": 0.7, "ls": (0, (1, 1.5)), "zorder": 1.5}
+def mark_events(axes: list, events: list[dict], color: str | None = None, label_axes=None) -> int:
+    """A dotted vertical line at each timed event on every axes, its words at the top of
+    `label_axes` (default: the first); returns how many were marked."""
+    marks = timed_events(events)
+    if not marks or not axes:
+        return 0
+    top = label_axes if label_axes is not None else axes[0]
+    line = {**EVENT_LINE, **({"color": color} if color else {})}
+    for t, text in marks:
+        for ax in axes:
+            ax.axvline(t, **line)
+        top.text(t, 1.0, f" {text}", transform=top.get_xaxis_transform(), rotation=90, va="top", ha="right",
+                 fontsize=SMALL - 1, color=line["color"], clip_on=False)
+    return len(marks)

@@ -11,8 +11,11 @@ locally without /usr/bin/chromium or playwright; fails in CI.
    asserted. The page's own part (key event to websocket message) is not bounded: under a load of 9
    on two cores the software-rendered page can take 3.5 s to send it, so that part only has to
    arrive within 10 s.
+   The run waits for the page: opened LATE_S after the URL, the first view's simulated time is at
+   most the wall time since the page was opened.
 2. Refused input (out of range, not a number) gives its message beside the box and leaves the plant
-   alone; the page shows its own frame rate; the notices of a diverged run go at Reset.
+   alone; the page shows its own frame rate; a divergence is explained in words and Pause is off;
+   the notices of a diverged run go at Reset.
 3. `serve --replay`: the time scrubber moves the scene to the log's rows (the positions the page
    received, against the log at two times).
 4. `serve --atlas`: a click on a cell opens that scenario live.
@@ -48,8 +51,9 @@ SCREENSHOT_AT_S = 4.0  # simulated seconds flown before the picture
 # Waits on the page use this; the latency bound asserted is the server's (QUEUED_TO_PLANT_MAX_STEPS).
 SLOW_PAGE_MS = 120000
 SIM_TIME_JS = r"/t = (\d+\.\d+) s/"  # the status line's simulated time
-APPLIED = re.compile(r"plant payload mass 10\.000 kg at t = [\d.]+ s \(queued -> applied (?P<ms>[\d.]+) ms, "
+APPLIED = re.compile(r"event at t = [\d.]+ s: m0 10 kg \(queued -> applied (?P<ms>[\d.]+) ms, "
                      r"(?P<steps>\d+) control steps\)")
+LATE_S = 5.0  # the page opens this long after the URL appears: the run must wait for it
 
 
 def _require_browser():
@@ -108,10 +112,19 @@ def test_mass_slider_in_a_real_browser_reaches_the_server(server, tmp_path):
         ctx = browser.launch(pw, tmp_path / "chromium-profile")
         try:
             page = ctx.new_page()
+            time.sleep(LATE_S)  # a user who opens the URL late
+            opened = time.monotonic()
             page.goto(url)
             page.wait_for_function("() => !document.body.innerText.includes('Connecting')"
                                    " && document.body.innerText.includes('plant payload mass: 5.00 kg')",
                                    timeout=SLOW_PAGE_MS, polling=200)
+            # The run started when the page connected, not when the server did: at x1 simulated time
+            # never runs ahead of wall time (a debt is dropped, web/pacer.py), so the first view's t
+            # is at most the wall time since the page was opened; a run started with the server
+            # would be LATE_S further on. Load only slows the run down.
+            first_t = float(re.search(r"t = (\d+\.\d+) s", page.inner_text("body")).group(1))
+            assert first_t <= time.monotonic() - opened + 0.5, (first_t, time.monotonic() - opened)
+            assert "Diverged" not in page.inner_text("body")
             # A few seconds of flight, so the picture shows the flown path (before the 10 kg payload).
             page.wait_for_function(f"() => {{ const m = document.body.innerText.match({SIM_TIME_JS});"
                                    f" return m && parseFloat(m[1]) >= {SCREENSHOT_AT_S}; }}", timeout=60000, polling=200)
@@ -229,14 +242,16 @@ def test_refused_input_the_pages_frame_rate_and_notices_that_go_at_reset(tmp_pat
                 _enter(page, "disturbance x =", "abc")
                 _wait_text(page, "disturbance x: not a number: 'abc'; allowed: [0, 3]")
                 assert "plant payload mass: 1.00 kg" in page.inner_text("body")
-                assert not [ln for ln in output if "plant payload mass 50" in ln], "a refused value reached the plant"
+                assert not [ln for ln in output if "m0 50 kg" in ln], "a refused value reached the plant"
                 # A payload the rotors cannot hold: the run diverges, the page says so.
                 _enter(page, "payload mass =", "10")
                 _toasts(page, "Simulation diverged").first.wait_for(timeout=SLOW_PAGE_MS)
-                _wait_text(page, "Press Reset")
-                page.get_by_role("button", name="Reset").click()
+                _wait_text(page, "Reset starts again with the scenario's values")
+                _wait_text(page, "The payload was carried away")  # the banner says what happened, in words
+                assert page.get_by_role("button", name="Pause").is_disabled()  # nothing left to pause
+                page.get_by_role("button", name="Reset", exact=True).click()
                 # Every notice of that run goes with it: the toast, the banner, the refusal.
-                _wait_text(page, "Press Reset", present=False)
+                _wait_text(page, "Reset starts again with the scenario's values", present=False)
                 _toasts(page, "Simulation diverged").first.wait_for(state="detached", timeout=SLOW_PAGE_MS)
                 _wait_text(page, "not a number: 'abc'", present=False)
                 _wait_text(page, "plant payload mass: 1.00 kg")

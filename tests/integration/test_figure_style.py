@@ -174,7 +174,7 @@ def test_estimate_figures_show_the_true_value_the_bound_and_which_axis(logs):
             assert set(np.asarray(lines["true (plant)"].get_ydata())) == {true[j]}
             (bound_line,) = [line for label, line in lines.items() if label.startswith("bound")]
             assert set(bound_line.get_ydata()) == {bound[j]} and bound_line.get_linestyle() == ":"
-            np.testing.assert_array_equal(lines["adaptive_neuro"].get_ydata(), logs["adaptive_neuro"][0][est][:, j])
+            np.testing.assert_array_equal(lines["adaptive-neuro"].get_ydata(), logs["adaptive_neuro"][0][est][:, j])
         notes = " ".join(t.get_text() for ax in axes for t in ax.texts)
         assert "[1] [2] [3]" in notes and "x, y, z" in notes
 

@@ -127,14 +127,31 @@ def test_the_estimate_plots_draw_the_adaptation_bounds(app):
     app.render(with_path=False, plots=True)
     ad = app.runner.scenario.controller.adaptation
     t, *series = app.plots.handles["mass"].data
-    assert len(series) == 3 + 1 + 2  # m_bar x, y, z; the true mass; the two bounds
+    assert len(series) == 3 + 1 + 2 + 1  # m_bar x, y, z; the true mass; the two bounds; the live changes
     assert (series[3] == 5.0).all() and (series[4] == ad.m_min).all() and (series[5] == ad.m_max).all()
     _, *J = app.plots.handles["J"].data
-    assert [float(j[0]) for j in J[3:]] == list(ad.J_max)
+    assert [float(j[0]) for j in J[3:6]] == list(ad.J_max)
     app.set_controller("baseline")  # no estimates move: no bounds to draw
     app.advance(30)
     app.render(with_path=False, plots=True)
-    assert len(app.plots.handles["mass"].data) == 1 + 3 + 1
+    assert len(app.plots.handles["mass"].data) == 1 + 3 + 1 + 1
+
+
+def test_the_live_plots_mark_each_change_where_it_happened(app):
+    """A vertical mark (a spike on the 0..1 `events` scale) at the change's time on every chart, and
+    the change in words under the plots."""
+    app.advance(200)
+    app.set_payload_mass(6.5)
+    app.set_tunable("h_x0", 2.0)
+    app.advance(200)
+    app.render(with_path=False, plots=True)
+    t_change = 200 * app.runner.control_dt
+    for key, h in app.plots.handles.items():
+        grid, *series = h.data
+        spikes = series[-1]
+        assert list(grid[spikes == 1.0]) == [grid[np.searchsorted(grid, t_change)]], key
+        assert np.isnan(spikes).sum() == len(grid) - 3, key  # nothing drawn but the spike
+    assert app.plots.events.content == f"live changes: t = {t_change:.2f} s m0 6.5 kg, h_x0 2"
 
 
 def test_disturbance_switches_are_channel_events(app):

@@ -122,6 +122,17 @@ def test_side_by_side_runs_are_their_solo_runs_on_the_same_seed(tmp_path):
         solo.close()
         _channels_equal(read_log(out / name / "log.npz")[0], solo.log.channels())
         assert replay_events(out / name).identical
+    # `sandbox plot` of the pair: each run's figures and the comparison's, the live changes marked
+    assert main(["plot", str(out)]) == 0
+    assert all((out / f"{stem}.png").is_file() for stem in ("tracking", "mass_phi_x", "inertia_phi_R"))
+    assert (out / "baseline" / "position.png").is_file() and (out / "adaptive_neuro" / "errors.png").is_file()
+    from sandbox.report.compare import make_figures
+
+    tracking = make_figures({n: read_log(out / n / "log.npz") for n in events})["tracking"]
+    marks = sorted((round(float(line.get_xdata()[0]), 6), line.get_color()) for line in tracking.axes[0].get_lines()
+                   if list(line.get_ydata()) == [0, 1])
+    t_change = 150 * app.lanes[0].control_dt
+    assert marks == [(t_change, "tab:blue"), (t_change, "tab:red")]  # the runs' events differ: each in its colour
 
 
 def test_realistic_sliders_are_events_and_the_scene_shows_wind_and_rotor_limits(tmp_path):

@@ -152,3 +152,32 @@ def _read(run_dir):
     from sandbox.run.log import read_log
 
     return read_log(run_dir / "log.npz")
+
+
+# --------------------------------------------------------------------------- live events on the figures
+EVENTS = [{"step": 0, "t": 0.0, "kind": "speed", "name": "x1", "value": 1.0},  # the starting pace: not marked
+          {"step": 10, "t": 0.1, "kind": "payload_mass", "name": "", "value": 7.5},
+          {"step": 10, "t": 0.1, "kind": "tunable", "name": "h_x0", "value": 2.0},  # same step: one mark
+          {"step": 20, "t": 0.2, "kind": "disturbance", "name": "payload_force", "value": 2.0},
+          {"step": 30, "t": 0.3, "kind": "pause", "name": "", "value": 1.0},
+          {"step": 30, "t": 0.3, "kind": "pause", "name": "", "value": 0.0}]
+
+
+def event_lines(ax) -> list[float]:
+    """x of the vertical event marks (a line at one x across the whole height, axes coordinates)."""
+    return [line.get_xdata()[0] for line in ax.get_lines()
+            if line.get_linestyle() != "-" and list(line.get_ydata()) == [0, 1] and len(set(line.get_xdata())) == 1]
+
+
+def test_every_figure_marks_each_live_event_on_every_axes_with_its_words():
+    figures = make_run_figures(synthetic_channels(), {**META, "events": EVENTS})
+    for name, fig in figures.items():
+        for ax in fig.axes:
+            assert event_lines(ax) == [0.1, 0.2, 0.3], name
+        words = [t.get_text().strip() for t in fig.axes[0].texts]
+        assert words == ["m0 7.5 kg, h_x0 2", "payload force x2", "pause, resume"], (name, words)
+
+
+def test_a_run_without_live_events_has_no_marks():
+    figures = make_run_figures(synthetic_channels(), {**META, "events": EVENTS[:1]})
+    assert all(event_lines(ax) == [] and not ax.texts for fig in figures.values() for ax in fig.axes[:1])
