@@ -260,10 +260,6 @@ class Controls:
             label = "Resume" if session.paused else "Pause"
             if self.pause.label != label:
                 self.pause.label = label
-            ended = not any(r.status.value == "running" for r in session.lanes)  # nothing left to pause or step
-            for button in (self.pause, self.step):
-                if button.disabled != ended:
-                    button.disabled = ended
             if self.saved.content != session.notices.message:
                 self.saved.content = session.notices.message
         finally:
@@ -274,6 +270,9 @@ class Controls:
         names = st.controller + (f" vs {st.compare} (ghosted)" if st.compare else "")
         where = f"atlas cell {st.cell}" if st.cell else st.scenario
         running = any(status == "running" for _, status, _ in st.runs)
+        for button in (self.pause, self.step):  # once every run has ended there is nothing to pause or step
+            if button.disabled == running:
+                button.disabled = not running
         state = ("waiting for this page to start" if st.waiting else
                  "paused" if st.paused and running else ("running" if running else st.status))
         self.status.content = (f"**t = {st.t:.2f} s** | RTF {st.rtf:.2f} (speed {rtf}) | {names} | "

@@ -527,7 +527,6 @@ def test_a_diverged_run_says_why_and_offers_reset_not_pause(tmp_path):
         st = a.state
         assert st.status == "diverged"
         c = a.controls
-        c.sync(a.session)
         c.show_status(st)
         text = c.banner.content
         assert c.banner.visible and "divergence.max_position_error_m, is 0.3 m" in text, text
@@ -539,7 +538,7 @@ def test_a_diverged_run_says_why_and_offers_reset_not_pause(tmp_path):
         a.reset(keep=True)
         a.advance(1)
         assert a.state.status == "running" and a.state.payload_mass == 9.5
-        c.sync(a.session)
+        c.show_status(a.state)
         assert not c.pause.disabled
         assert "kept: payload mass 9.5" in a.state.message
         a.reset()
