@@ -113,13 +113,24 @@ class Plots:
         with self.folder:
             self.key = self.gui.add_markdown("")  # side by side: which run is solid, which dashed
             self.events = self.gui.add_markdown("")  # the last live changes, in words
-        self.handles: dict[str, viser.GuiUplotHandle] = {}
+        self.handles: dict[str, viser.GuiUplotHandle] = {}  # the charts on screen, by key
+        # Every chart made so far, by what it shows. A chart the runs no longer need is hidden, never
+        # removed: a page still drawing the updates sent before a removal would apply them to a chart
+        # it no longer has (a console error per update), and the same runs again reuse it.
+        self._made: dict[str, viser.GuiUplotHandle] = {}
         self.spec: PlotSpec | None = None
 
     def _add(self, key: str, title: str, series: tuple):
+        made = self._made.get(repr((key, title, series)))
+        if made is not None:
+            made.order = PLOTS_ORDER + len(self.handles)
+            made.visible = True
+            self.handles[key] = made
+            return
         with self.folder:
-            self.handles[key] = self.gui.add_uplot(
+            self.handles[key] = self._made[repr((key, title, series))] = self.gui.add_uplot(
                 data=tuple(np.zeros(1) for _ in series), series=series, title=title, aspect=2.0,
+                order=PLOTS_ORDER + len(self.handles),
                 scales={"x": uplot.Scale(time=False, auto=True), "y": uplot.Scale(auto=True),
                         "events": uplot.Scale(auto=False, range=(0.0, 1.0))})
 
@@ -133,7 +144,7 @@ class Plots:
         if spec == self.spec:
             return
         for h in self.handles.values():
-            h.remove()
+            h.visible = False
         self.handles = {}
         names = spec.names
         # Which run is which is said once, above the charts: a title naming both is clipped at the panel's width.

@@ -259,6 +259,41 @@ def test_refused_input_the_pages_frame_rate_and_notices_that_go_at_reset(tmp_pat
                 ctx.close()
 
 
+def _choose(page, menu: str, option: str) -> None:
+    page.get_by_role("combobox", name=menu, exact=True).click()
+    page.get_by_role("option", name=option, exact=True).click()
+
+
+def test_switching_scenario_controller_and_side_by_side_logs_no_console_error(tmp_path):
+    """Five rounds of a scenario, a controller and a side-by-side change: every chart, control and
+    scene node the page is sent an update for exists on the page (Viser logs "Tried to update
+    non-existent component" otherwise). The status line names the new runs before the next change."""
+    _require_browser()
+    from playwright.sync_api import sync_playwright
+
+    with serving("scenarios/hover.yaml") as (url, lines, output):
+        with sync_playwright() as pw:
+            ctx = browser.launch(pw, tmp_path / "chromium-profile")
+            try:
+                page = ctx.new_page()
+                errors: list[str] = []
+                page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
+                page.goto(url)
+                _wait_text(page, "plant payload mass: 1.00 kg")
+                rounds = [("Scenario", "circle", "| circle |"), ("Controller", "adaptive_neuro", "| adaptive_neuro |"),
+                          ("Side by side", "baseline", "adaptive_neuro vs baseline"),
+                          ("Scenario", "hover", "| hover |"), ("Controller", "baseline", "| baseline vs adaptive_neuro"),
+                          ("Side by side", "none", "| baseline |")]
+                for _ in range(5):
+                    for menu, option, status in rounds[:3] if _ % 2 == 0 else rounds[3:]:
+                        _choose(page, menu, option)
+                        _wait_text(page, status)
+                page.wait_for_timeout(2000)  # the updates sent after the last change, drawn
+                assert errors == [], errors[:5]
+            finally:
+                ctx.close()
+
+
 def test_replay_serves_a_saved_log_and_the_time_scrubber_moves_the_scene(tmp_path):
     _require_browser()
     import numpy as np
