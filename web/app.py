@@ -185,7 +185,8 @@ def _event_lines(session: Session):
     -> plant latency."""
     from sandbox.report.labels import event_label
 
-    seen = {"epoch": session.epoch, "counts": [0] * len(session.lanes), "latencies": 0}
+    seen_epoch, seen_latencies = [session.epoch], [0]
+    counts: list[int] = [0] * len(session.lanes)  # events already printed, per run
 
     def poll() -> None:
         with session.lock:
@@ -193,21 +194,22 @@ def _event_lines(session: Session):
             epoch, message = session.epoch, session.notices.message
             events = [list(r.events) for r in lanes]
             latencies = list(session.mass_latency_s), list(session.mass_latency_steps)
-        if epoch != seen["epoch"]:
+        if epoch != seen_epoch[0]:
             names = " vs ".join(r.scenario.controller.name for r in lanes)
             print(f"new run: {session.scenario_name} [{names}]" + (f" ({message})" if message else ""), flush=True)
-            seen["epoch"], seen["counts"] = epoch, [0] * len(lanes)
+            seen_epoch[0] = epoch
+            counts[:] = [0] * len(lanes)
         for i, (r, evs) in enumerate(zip(lanes, events)):
             who = f" [{r.scenario.controller.name}]" if len(lanes) > 1 else ""
-            for e in evs[seen["counts"][i]:]:
+            for e in evs[counts[i]:]:
                 if e["step"] == 0 and e["kind"] in ("speed", "pause"):
                     continue  # the run's starting pace
                 lat = ""
-                if e["kind"] == "payload_mass" and i == 0 and len(latencies[0]) > seen["latencies"]:
+                if e["kind"] == "payload_mass" and i == 0 and len(latencies[0]) > seen_latencies[0]:
                     lat = (f" (queued -> applied {latencies[0][-1] * 1e3:.1f} ms, "
                            f"{latencies[1][-1]} control steps)")
-                    seen["latencies"] = len(latencies[0])
+                    seen_latencies[0] = len(latencies[0])
                 print(f"event at t = {e['t']:.3f} s{who}: {event_label(e)}{lat}", flush=True)
-            seen["counts"][i] = len(evs)
+            counts[i] = len(evs)
 
     return poll

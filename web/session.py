@@ -304,7 +304,7 @@ class Session(Commands):
         if spec.get("by") != "reset" or kept is not None:  # a menu choice (or a kept reset) says what it did
             what = {"controller": f"controller {self.controller_name}",
                     "compare": f"side by side {self.compare_name or 'off'}", "scenario": f"scenario {self.scenario_name}",
-                    "cell": f"atlas cell {self.scenario_name}"}.get(spec.get("by"), "reset")
+                    "cell": f"atlas cell {self.scenario_name}"}.get(str(spec.get("by")), "reset")
             self.notices.message = f"{what}: the run restarted at t = 0" + (restored or " with the file's values")
         if self.on_rebuild is not None:
             self.on_rebuild()
@@ -327,8 +327,8 @@ class Session(Commands):
         applied, dropped = [], []
         for (kind, name), value in changed.items():
             knob = by_event.get((kind, name))
-            lanes = [r for r in self.lanes if knob is not None and knob_value(r, knob) is not None]
-            if not lanes:
+            lanes = [] if knob is None else [r for r in self.lanes if knob_value(r, knob) is not None]
+            if knob is None or not lanes:
                 dropped.append(name or kind)
                 continue
             for r in lanes:

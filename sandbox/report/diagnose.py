@@ -69,7 +69,8 @@ def explain(get: Callable[[str], np.ndarray | None], t: float, cause, scenario, 
         if err.max() >= NOTABLE_M:
             causes.append(f"the payload's position error went from {err[0]:.3f} to {err[-1]:.3f} m over {span}")
     _shares(causes, get("command_saturated"), "quadrotor {i}'s thrust or moment command was at its limit", span)
-    _shares(causes, None if get("taut") is None else 1.0 - get("taut"), "cable {i} went slack", span)
+    taut = get("taut")
+    _shares(causes, None if taut is None else 1.0 - taut, "cable {i} went slack", span)
     bounded = get("allocation_bounded")
     if bounded is not None and len(bounded) and np.mean(bounded > 0.5) >= SHARE:
         causes.append(f"the tension allocation was held at its bounds in {np.mean(bounded > 0.5):.0%} of {span}")
