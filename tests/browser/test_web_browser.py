@@ -54,6 +54,9 @@ SIM_TIME_JS = r"/t = (\d+\.\d+) s/"  # the status line's simulated time
 APPLIED = re.compile(r"event at t = [\d.]+ s: m0 10 kg \(queued -> applied (?P<ms>[\d.]+) ms, "
                      r"(?P<steps>\d+) control steps\)")
 LATE_S = 5.0  # the page opens this long after the URL appears: the run must wait for it
+# A software-rendered page costs about its pixels: the tests' pages are smaller than a screen, except
+# the one whose screenshot may refresh the README's picture.
+TEST_VIEWPORT = {"width": 960, "height": 600}
 
 
 def _require_browser():
@@ -226,7 +229,7 @@ def test_refused_input_the_pages_frame_rate_and_notices_that_go_at_reset(tmp_pat
 
     with serving("scenarios/hover.yaml", "--set", "divergence.max_position_error_m=0.2") as (url, lines, output):
         with sync_playwright() as pw:
-            ctx = browser.launch(pw, tmp_path / "chromium-profile")
+            ctx = browser.launch(pw, tmp_path / "chromium-profile", TEST_VIEWPORT)
             try:
                 page = ctx.new_page()
                 page.goto(url)
@@ -273,7 +276,7 @@ def test_switching_scenario_controller_and_side_by_side_logs_no_console_error(tm
 
     with serving("scenarios/hover.yaml") as (url, lines, output):
         with sync_playwright() as pw:
-            ctx = browser.launch(pw, tmp_path / "chromium-profile")
+            ctx = browser.launch(pw, tmp_path / "chromium-profile", TEST_VIEWPORT)
             try:
                 page = ctx.new_page()
                 errors: list[str] = []
@@ -318,7 +321,7 @@ def test_replay_serves_a_saved_log_and_the_time_scrubber_moves_the_scene(tmp_pat
 
     with serving("--replay", str(tmp_path / "run")) as (url, lines, output):
         with sync_playwright() as pw:
-            ctx = browser.launch(pw, tmp_path / "chromium-profile")
+            ctx = browser.launch(pw, tmp_path / "chromium-profile", TEST_VIEWPORT)
             try:
                 page = ctx.new_page()
                 page.add_init_script(POSITIONS_HOOK)
@@ -352,7 +355,7 @@ def test_serve_atlas_shows_the_maps_and_a_click_opens_the_cell_live(tmp_path):
     run_atlas(load_atlas(spec), tmp_path / "atlas", workers=2, progress=False)
     with serving("scenarios/hover.yaml", "--atlas", str(tmp_path / "atlas")) as (url, lines, output):
         with sync_playwright() as pw:
-            ctx = browser.launch(pw, tmp_path / "chromium-profile")
+            ctx = browser.launch(pw, tmp_path / "chromium-profile", TEST_VIEWPORT)
             try:
                 page = ctx.new_page()
                 page.goto(url)
