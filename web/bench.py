@@ -40,6 +40,8 @@ TARGET_RTF = 1.0  # x1 paces the simulation to wall time, so 1.00 is also the mo
 RTF_MET = 0.995  # 1.00 at the two decimals printed
 TARGET_UPDATES_PER_S = 30.0
 TARGET_LATENCY_MS = 100.0
+TARGET_BOX_S = 2.0  # a value typed into a number box is taken within this, on software WebGL
+BOX_VALUES = ("5.5", "4.5e0", "5", "6", "5")  # typed into the payload-mass box after the window, in turn
 # After the page is connected and shows the plant's mass, before the window opens: in its first ~10 s
 # the software-rendered headless page stalled for up to 7 s (no update handled), then caught up.
 WARMUP_S = 10.0
@@ -108,12 +110,22 @@ def drive(url: str, duration: float, changes: int) -> dict:
         page.wait_for_timeout(max(0.0, t0 + duration - time.time()) * 1000)
         end = page.evaluate(SNAPSHOT)
         data = page.evaluate("() => ({scene: window.__bench.scene, sends: window.__bench.sends})")
+        # After the window: a value typed into the payload-mass box and Enter, as Playwright does it
+        # for a user (its actionability checks included), each timed until the page has taken it.
+        box = page.locator("div.mantine-Flex-root", has=page.locator("label", has_text="payload mass =")).last
+        typed = []
+        for text in BOX_VALUES:
+            started = time.time()
+            box.locator("input").fill(text)
+            box.locator("input").press("Enter")
+            typed.append(time.time() - started)
     t1 = end["t"] / 1000.0
     for p in presses:  # the first value update the page sent after the key press
         later = [s for s in data["sends"] if s[0] / 1000.0 >= p["pressed"] - 0.005]
         p["sent"], p["value"] = (later[0][0] / 1000.0, float(later[0][2])) if later else (None, None)
     return {"t0": t0, "t1": t1, "batches": end["batches"] - start["batches"], "frames": end["frames"] - start["frames"],
-            "scene": [t / 1000.0 for t in data["scene"] if t0 <= t / 1000.0 <= t1], "presses": presses}
+            "scene": [t / 1000.0 for t in data["scene"] if t0 <= t / 1000.0 <= t1], "presses": presses,
+            "typed_s": typed}
 
 
 # ---------------------------------------------------------------------------------------- the server
@@ -254,7 +266,7 @@ def side_by_side_capacity(simulated_s: float = 5.0) -> dict:
     from web.app import App
 
     runs = tempfile.mkdtemp(prefix="sandbox-bench-web-")
-    app = App(PAIR_SCENARIO, SIDE_BY_SIDE[0], port=0, runs_dir=runs, compare=SIDE_BY_SIDE[1])
+    app = App(PAIR_SCENARIO, SIDE_BY_SIDE[0], port=0, runs_dir=runs, compare=SIDE_BY_SIDE[1], wait_for_page=False)
     try:
         app.set_speed("max")
         cpu0 = time.process_time()
@@ -359,13 +371,16 @@ def run_web_benchmark(duration: float = 60.0, changes: int = 10, echo=print, com
         "page_to_queue_ms_median": net_med, "page_to_queue_ms_max": net_max,
         "server_apply_ms_median": app_med, "server_apply_ms_max": app_max,
         "key_to_send_ms_median": key_med, "key_to_send_ms_max": key_max,
-        "targets": {"web_rtf": TARGET_RTF, "updates_per_s": TARGET_UPDATES_PER_S, "latency_ms": TARGET_LATENCY_MS},
+        "number_box_s": result["typed_s"],
+        "targets": {"web_rtf": TARGET_RTF, "updates_per_s": TARGET_UPDATES_PER_S, "latency_ms": TARGET_LATENCY_MS,
+                    "number_box_s": TARGET_BOX_S},
     }
     met = {"web_rtf": rtf >= RTF_MET, "server_updates_per_s": server_ups >= TARGET_UPDATES_PER_S,
            "browser_updates_per_s": browser_ups >= TARGET_UPDATES_PER_S,
            "slider_latency_ms_median": len(done) == len(rows) and lat_med <= TARGET_LATENCY_MS,
            "slider_latency_ms_max": len(done) == len(rows) and lat_max <= TARGET_LATENCY_MS,
-           "server_apply_ms_median": len(done) == len(rows) and app_med <= TARGET_LATENCY_MS}
+           "server_apply_ms_median": len(done) == len(rows) and app_med <= TARGET_LATENCY_MS,
+           "number_box_s": max(result["typed_s"]) <= TARGET_BOX_S}
     figures["met"] = met
     figures["changes"] = [{k: r[k] for k in ("key", "value", "pressed", "sent", "queued", "applied")} for r in rows]
 
@@ -394,6 +409,10 @@ def run_web_benchmark(duration: float = 60.0, changes: int = 10, echo=print, com
     echo(f"    queued -> plant (simulation thread)    {app_med:6.1f} / {app_max:.1f} ms   "
          f"{_verdict(met['server_apply_ms_median'])} (server part, median)")
     echo(f"    (not counted: key press -> page send {key_med:.1f} / {key_max:.1f} ms, the headless page's own main thread)")
+    typed = result["typed_s"]
+    echo(f"  number box: a typed value and Enter, s  {sorted(typed)[len(typed) // 2]:6.2f} / {max(typed):<6.2f} "
+         f"target <= {TARGET_BOX_S:.0f}     {_verdict(met['number_box_s'])} (median / max of {len(typed)}, "
+         "Playwright's actionability checks included)")
     return figures
 
 
