@@ -119,12 +119,11 @@ def make_figures(logs: dict[str, tuple[dict, dict]]) -> dict[str, Figure]:
     # The runs' live events (a side-by-side web save applies each to both runs): once if they are
     # the same for every run, else each run's in its colour.
     marks = {name: timed_events(meta.get("events", [])) for name, (_, meta) in logs.items()}
-    same = all(m == next(iter(marks.values())) for m in marks.values())
+    same = len({repr(m) for m in marks.values()}) == 1
+    marked = list(logs.items())[:1] if same else list(logs.items())
     for fig in figures.values():
-        for name, (_, meta) in logs.items():
+        for name, (_, meta) in marked:
             style.mark_events(fig.axes, meta.get("events", []), color=None if same else COLORS.get(name))
-            if same:
-                break
     return figures
 
 

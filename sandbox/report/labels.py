@@ -186,7 +186,8 @@ def timed_events(events: list[dict]) -> list[tuple[float, str]]:
     from an earlier run are changes too)."""
     by_step: dict[int, tuple[float, list[str]]] = {}
     for e in events:
-        if e["step"] == 0 and e["kind"] == "speed" or e["step"] == 0 and e["kind"] == "pause" and e["value"]:
+        starting_pace = e["kind"] == "speed" or (e["kind"] == "pause" and e["value"])
+        if e["step"] == 0 and starting_pace:
             continue
         t, labels = by_step.setdefault(e["step"], (e["t"], []))
         labels.append(event_label(e))

@@ -134,13 +134,13 @@ def save(fig: Figure, stem: Path, formats=DEFAULT_FORMATS) -> list[Path]:
 
 # --------------------------------------------------------------------------- live events
 EVENT_LINE = {"color": "0.35", "lw": 0.7, "ls": (0, (1, 1.5)), "zorder": 1.5}
-def mark_events(axes: list, events: list[dict], color: str | None = None, label_axes=None) -> int:
-    """A dotted vertical line at each timed event on every axes, its words at the top of
-    `label_axes` (default: the first); returns how many were marked."""
+def mark_events(axes: list, events: list[dict], color: str | None = None) -> int:
+    """A dotted vertical line at each timed event on every axes, its words at the top of the
+    first; returns how many were marked."""
     marks = timed_events(events)
     if not marks or not axes:
         return 0
-    top = label_axes if label_axes is not None else axes[0]
+    top = axes[0]
     line = {**EVENT_LINE, **({"color": color} if color else {})}
     for t, text in marks:
         for ax in axes:

@@ -35,12 +35,12 @@ from sandbox.references import REFERENCE_LAYOUT
 from sandbox.run.assembly import Assembly
 from sandbox.run.doors import door
 from sandbox.run.kernels import ATTITUDE, NON_FINITE, POSITION, TILT, divergence, write_row
-
-END_KINDS = {NON_FINITE: "non_finite", POSITION: "position", ATTITUDE: "attitude", TILT: "tilt"}  # and "cable"
 from sandbox.run.log import RunLog
 from sandbox.run.metrics import MetricsAccumulator
 from sandbox.run.result import ExitStatus, RunResult, Timings
 from sandbox.run.schedule import BLOCK_STEPS, Schedule
+
+END_KINDS = {NON_FINITE: "non_finite", POSITION: "position", ATTITUDE: "attitude", TILT: "tilt"}  # and "cable"
 
 __all__ = ["BLOCK_STEPS", "ExitStatus", "RunResult", "Runner", "Timings"]
 

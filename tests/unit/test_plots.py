@@ -180,4 +180,4 @@ def test_every_figure_marks_each_live_event_on_every_axes_with_its_words():
 
 def test_a_run_without_live_events_has_no_marks():
     figures = make_run_figures(synthetic_channels(), {**META, "events": EVENTS[:1]})
-    assert all(event_lines(ax) == [] and not ax.texts for fig in figures.values() for ax in fig.axes[:1])
+    assert all(event_lines(ax) == [] and not ax.texts for fig in figures.values() for ax in fig.axes)
