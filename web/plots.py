@@ -31,6 +31,10 @@ TRUE = "#000000"
 BOUND = "#888888"
 EVENTS = "#555555"
 RECENT_EVENTS = 4  # live changes listed under the plots
+# uPlot's legend draws each series' colour only (its marker style is one for the whole chart), so a
+# label ends with its line's style, drawn in text, wherever a chart holds more than one style.
+SECOND_RUN_DASH, TRUE_DASH, BOUND_DASH = (6.0, 4.0), (2.0, 3.0), (8.0, 3.0, 2.0, 3.0)
+STYLE_GLYPH = {None: "\u2014\u2014", SECOND_RUN_DASH: "- - -", TRUE_DASH: "\u00b7\u00b7\u00b7", BOUND_DASH: "\u2014\u00b7\u2014"}
 
 
 @dataclass
@@ -90,18 +94,22 @@ class PlotSpec:
 
 
 def _series(spec: PlotSpec, labels, true_label=None, bounds=()) -> tuple:
+    side = len(spec.names) > 1
+    styled = side or bool(true_label) or bool(bounds)  # more than one line style in the chart
+    mark = (lambda label, dash: f"{label} {STYLE_GLYPH[dash]}") if styled else (lambda label, dash: label)
     out = [uplot.Series(label="t [s]")]
     for lane, name in enumerate(spec.names):
-        suffix = f" ({controller_label(name)})" if len(spec.names) > 1 else ""
+        dash = SECOND_RUN_DASH if lane else None
+        palette = COLORS_SIDE if lane else COLORS
         for i, label in enumerate(labels):
+            text = mark(label, dash) + (f" {controller_label(name)}" if side else "")
             # The ignore: viser's Series type has no None for `dash`; None (sent as null) is uPlot's solid line.
-            palette = COLORS_SIDE if lane else COLORS
-            out.append(uplot.Series(label=label + suffix, stroke=palette[i % len(palette)], width=1.5,
-                                    dash=(6.0, 4.0) if lane else None))  # type: ignore[typeddict-item]
+            out.append(uplot.Series(label=text, stroke=palette[i % len(palette)], width=1.5,
+                                    dash=dash))  # type: ignore[typeddict-item]
     if true_label:
-        out.append(uplot.Series(label=true_label, stroke=TRUE, width=1.5, dash=(2.0, 3.0)))
+        out.append(uplot.Series(label=mark(true_label, TRUE_DASH), stroke=TRUE, width=1.5, dash=TRUE_DASH))
     for label in bounds:
-        out.append(uplot.Series(label=label, stroke=BOUND, width=1.0, dash=(8.0, 3.0, 2.0, 3.0)))
+        out.append(uplot.Series(label=mark(label, BOUND_DASH), stroke=BOUND, width=1.0, dash=BOUND_DASH))
     out.append(uplot.Series(label="live change", stroke=EVENTS, width=1.0, scale="events", spanGaps=False))
     return tuple(out)
 
