@@ -58,6 +58,9 @@ class Scene:
         sc = server.scene
         p = prefix
         if not ghost:
+            # Nothing here casts a shadow (NO_SHADOW), yet the default lights' shadow pass costs a
+            # software-rendered page about a third of each frame (docs/results/performance.md).
+            sc.configure_default_lights(enabled=True, cast_shadow=False)
             sc.set_up_direction("+z")
             server.initial_camera.position = (2.6, -3.4, 3.2)
             server.initial_camera.look_at = (0.6, 0.0, 1.5)
