@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING
 from sandbox.config.load import find_scenario
 from sandbox.core.errors import ConfigError
 from sandbox.core.state import StateView
+from web.acks import PageAcks
 from web.loop import run_until_interrupted
 from web.notices import Notices
 from web.pacer import FrameLoop
@@ -67,6 +68,7 @@ class App:
         self.controls: Controls | None = None
         self.atlas: AtlasView | None = None
         self._frames = 0
+        self.acks: PageAcks | None = None  # the pages' acknowledgements of each scene, which pace it (web/acks.py)
         if self.server is not None:
             from web.controls import Controls
             from web.plots import Plots
@@ -79,12 +81,22 @@ class App:
                 from web.atlas import AtlasView
 
                 self.atlas = AtlasView(self.session, self.server, atlas)
-            self.server.on_client_connect(lambda _client: self.session.page_opened())
+            self.acks = acks = PageAcks()
+            self.session.pace.acks = acks
+
+            @self.server.on_client_connect
+            def _(client) -> None:
+                acks.add(client)
+                self.session.page_opened()
+
+            self.server.on_client_disconnect(lambda client: acks.remove(client.client_id))
             self.session.on_rebuild = self._on_rebuild
             self.session.on_applied = lambda: controls.sync(self.session)
             self._on_rebuild()
         self.pacer = FrameLoop(self.session, draw=self.render if server else None,
                                show_status=self.controls.show_status if self.controls is not None else None)
+        if self.acks is not None:
+            self.acks.on_ack = self.pacer.thread.wake  # a page's answer: the held scene may go now
         self.session.publish()
 
     def __getattr__(self, name: str):
@@ -121,6 +133,7 @@ class App:
         plots.rebuild(lanes)
         controls.rebuild(self.session)
         self.render(with_path=True, plots=True)
+        self.session.pace.frame_drawn()  # the new scene is acknowledged like any frame (web/acks.py)
 
     def render(self, with_path: bool, plots: bool) -> None:
         """Draw the runs' latest states (the path too, and the plots, when asked)."""
@@ -131,7 +144,6 @@ class App:
         for i, (lane_scene, r) in enumerate(zip(scenes, lanes)):
             if i == 0 or with_path or plots or self._frames % GHOST_EVERY == 0:
                 lane_scene.update(r, StateView(r.plant.truth if r.k else r.plant.read(), r.n), with_path)
-        self.session.pace.frame_drawn()
         if plots:
             charts.update_live(lanes)
 

@@ -279,6 +279,8 @@ class Controls:
                                f"{where} | **{state}**  \n"
                                f"plant payload mass: {st.payload_mass:.2f} kg | server: "
                                f"{st.updates_per_s:.0f} scene updates/s"
+                               + ("" if st.page_round_trip_s is None else
+                                  f", each when the page has drawn the last ({st.page_round_trip_s * 1e3:.0f} ms)")
                                + (f"  \nmixer saturated, gave up: {st.mixer}" if st.mixer else ""))
         lines = []
         for (c, s, r), why in zip(st.runs, st.explanations or ("",) * len(st.runs)):

@@ -6,7 +6,9 @@ the simulation thread that keeps it.
 (`RunClock`, for metrics.json), the real-time factor of the last second and the scene updates of
 the last second. `FrameLoop` is what the simulation thread does each frame: apply the queued
 commands, step the runs as far as the speed asks (within one frame's time), draw when a frame or a
-plot refresh is due, publish the state. Neither knows Viser: drawing is a function handed in.
+plot refresh is due and every page has acknowledged the last scene (`Pace.acks`, web/acks.py),
+publish the state. Neither knows Viser: drawing is a function handed in. The steps never wait for a
+page: only the drawing does.
 """
 
 from __future__ import annotations
@@ -16,6 +18,7 @@ import traceback
 from collections import deque
 from typing import Callable
 
+from web.acks import PageAcks
 from web.loop import Loop
 
 FRAME_S = 1.0 / 60.0  # scene refresh period (at most this often; >= 30 Hz left under CPU contention)
@@ -62,6 +65,7 @@ class Pace:
         self._anchor = (time.perf_counter(), 0.0)
         self._rtf_window: deque = deque()  # (wall, simulated) at each publish
         self._frame_times: deque = deque()  # wall time of each scene update
+        self.acks: PageAcks | None = None  # the pages' acknowledgements (a server's app sets them); None: no pacing
 
     def restart(self, runs: int, t: float) -> None:
         """A new set of runs: their clocks from zero, no history in the rates."""
@@ -98,6 +102,15 @@ class Pace:
 
     def frame_drawn(self) -> None:
         self._frame_times.append(time.perf_counter())
+        if self.acks is not None:
+            self.acks.frame_sent()
+
+    def pages_ready(self) -> bool:
+        """May the next scene go? (Every page has acknowledged the last one, web/acks.py.)"""
+        return self.acks is None or self.acks.ready()
+
+    def page_round_trip_s(self) -> float | None:
+        return None if self.acks is None else self.acks.slowest_round_trip_s()
 
     def updates_per_s(self, now: float) -> float:
         frames = self._frame_times
@@ -108,8 +121,9 @@ class Pace:
 
 class FrameLoop:
     """The simulation thread of a session (web/session.py). draw(with_path, plots) draws the scene
-    (and the plots when asked); show_status(state) writes the status line. Without them it only steps
-    and publishes, at the same frame rate."""
+    (and the plots when asked), once every page has acknowledged the last (`Pace.pages_ready`);
+    show_status(state) writes the status line. Without them it only steps and publishes, at the same
+    frame rate."""
 
     def __init__(self, session, draw: Callable[[bool, bool], None] | None = None,
                  show_status: Callable[[object], None] | None = None):
@@ -141,10 +155,13 @@ class FrameLoop:
             s.pace.clock.tick(start, s.running())
             self.behind = self._step_frame(start) if any(s.running()) else False
             now = time.perf_counter()
-            if now - self.last_frame >= frame_s * FRAME_EARLY:
+            due = now - self.last_frame >= frame_s * FRAME_EARLY
+            held = due and not s.pace.pages_ready()  # a page still drawing the last scene: the steps go on
+            if due and not held:
                 if self.draw is not None:
                     do_plot = now - self.last_plot >= plot_s
                     self.draw(do_plot, do_plot)
+                    s.pace.frame_drawn()
                     if do_plot:
                         self.last_plot = now
                 self.last_frame = now
@@ -152,7 +169,10 @@ class FrameLoop:
             if self.show_status is not None and now - self.last_status >= STATUS_S:
                 self.show_status(s.state)
                 self.last_status = now
-        return 0.0 if self.behind else max(0.0, self.last_frame + FRAME_S - time.perf_counter())
+        if self.behind:
+            return 0.0
+        # Held: the next look comes after a frame's time, or at once when the page answers (acks wake the loop).
+        return FRAME_S if held else max(0.0, self.last_frame + FRAME_S - time.perf_counter())
 
     def _step_frame(self, start: float) -> bool:
         """Step the runs for at most one frame's time; True if they are still behind the speed."""

@@ -62,6 +62,7 @@ class SessionState:
     mixer: str = ""  # with rotors: which quadrotors' mixers gave up thrust, tilt or yaw in the last step
     explanations: tuple = ()  # per run: why it ended, in words (sandbox/report/diagnose.py); "" while it runs
     waiting: bool = False  # the runs wait for the first page to open before they start
+    page_round_trip_s: float | None = None  # the slowest page's acknowledgement of a scene (web/acks.py)
 
 
 class Session(Commands):
@@ -217,7 +218,7 @@ class Session(Commands):
                                    float(r.plant.payload_mass), self.paused, self.speed, self.pace.rtf(now, t),
                                    self.pace.updates_per_s(now), self.notices.message, self.notices.snapshot(),
                                    runs, None if self.cell is None else self.cell.label, mixer_text(self.lanes),
-                                   tuple(self.explanations), self.waiting)
+                                   tuple(self.explanations), self.waiting, self.pace.page_round_trip_s())
 
     def close(self) -> None:
         """Release the plants; the logs stay readable."""

@@ -202,6 +202,35 @@ POSITIONS_HOOK = r"""
 """
 
 
+# Scene updates the page receives (batches that move or reshape a scene node) against the frames it draws.
+SCENE_HOOK = r"""
+(() => {
+  const S = window.__scene = {batches: 0, frames: 0};
+  const SCENE = new Set(['SetPositionMessage', 'SetOrientationMessage', 'SceneNodeUpdateMessage']);
+  const W = window.Worker;
+  function Hooked(...args) {
+    const w = new W(...args);
+    w.addEventListener('message', (ev) => {
+      const d = ev.data;
+      if (d && Array.isArray(d.messages) &&
+          d.messages.some((m) => m && SCENE.has(m.type))) S.batches++;
+    });
+    return w;
+  }
+  Hooked.prototype = W.prototype;
+  window.Worker = Hooked;
+  const tick = () => { S.frames++; requestAnimationFrame(tick); };
+  requestAnimationFrame(tick);
+})();
+"""
+PACED_WINDOW_S = 3.0
+# Each scene goes when the page has acknowledged the last (web/acks.py); the scene is broadcast and
+# the acknowledgement travels on the page's own channel, so one more may be under way: at most two
+# per drawn frame, and two at the window's edges. Unpaced, the server's 30-60 updates/s would reach a
+# software-rendered page drawing 5-15 frames/s.
+MAX_SCENES_PER_FRAME, EDGE_SCENES = 2, 2
+
+
 def _box(page, label: str):
     """The text box whose label starts with `label` (Viser's label is not tied to the input)."""
     return page.locator("div.mantine-Flex-root", has=page.locator("label", has_text=label)).last.locator("input")
@@ -232,12 +261,22 @@ def test_refused_input_the_pages_frame_rate_and_notices_that_go_at_reset(tmp_pat
             ctx = browser.launch(pw, tmp_path / "chromium-profile", TEST_VIEWPORT)
             try:
                 page = ctx.new_page()
+                page.add_init_script(SCENE_HOOK)
                 page.goto(url)
                 _wait_text(page, "plant payload mass: 1.00 kg")
-                # The page's own drawn frame rate beside the server's update rate.
+                # The page's own drawn frame rate beside the server's update rate, which follows the
+                # page's acknowledgements: no more scenes reach the page than it draws.
                 page.wait_for_function("() => parseFloat(document.getElementById('sandbox-page-fps').textContent) > 0",
                                        timeout=SLOW_PAGE_MS, polling=200)
-                assert re.search(r"server: \d+ scene updates/s", page.inner_text("body"))
+                _wait_text(page, "each when the page has drawn the last")
+                assert re.search(r"server: \d+ scene updates/s, each when the page has drawn the last \(\d+ ms\)",
+                                 page.inner_text("body"))
+                before = page.evaluate("() => ({...window.__scene})")
+                time.sleep(PACED_WINDOW_S)
+                after = page.evaluate("() => ({...window.__scene})")
+                frames, scenes = after["frames"] - before["frames"], after["batches"] - before["batches"]
+                print(f"in {PACED_WINDOW_S:.0f} s the page drew {frames} frames and received {scenes} scene updates")
+                assert 0 < scenes <= MAX_SCENES_PER_FRAME * frames + EDGE_SCENES, (frames, scenes)
                 # Refused: out of range, then not a number; the box shows the value in force again.
                 _enter(page, "payload mass =", "50")
                 _wait_text(page, "payload mass: 50 is out of range; allowed: [0.1, 10] kg")

@@ -449,6 +449,43 @@ def test_a_session_runs_in_its_own_thread_without_a_server_and_never_ahead_of_th
     assert not loop.thread.is_alive()
 
 
+def test_a_page_drawing_the_last_scene_holds_the_next_one_but_not_the_steps(tmp_path):
+    """With a page that has not acknowledged the last scene, the frame loop draws nothing more (on
+    the acknowledgements' clock, which stands still here) while the runs step on; the page's answer
+    lets the next scene go at once; WAIT_S without one lets one scene go."""
+    from tests.unit.test_page_acks import Acks, FakePage
+    from web.acks import WAIT_S
+    from web.pacer import FrameLoop
+
+    s = Session(HOVER, runs_dir=tmp_path / "runs")
+    drawn: list[float] = []
+    loop = FrameLoop(s, draw=lambda with_path, plots: drawn.append(s.clock_t()))
+    acks, page = Acks(), FakePage(1)
+    s.pace.acks = acks
+    acks.add(page)
+
+    def run(wall_s: float) -> None:
+        end = time.perf_counter() + wall_s
+        while time.perf_counter() < end:
+            time.sleep(min(loop.tick(), 0.005))
+
+    try:
+        run(0.3)
+        assert len(drawn) == 1 and page.asked.acquire(timeout=5.0)  # one scene, then held for the page
+        t_held = s.state.t
+        assert t_held > drawn[0]  # the steps went on while the scene was held
+        page.answer()
+        assert acks.answered.acquire(timeout=5.0)
+        run(0.1)
+        assert len(drawn) == 2 and page.asked.acquire(timeout=5.0)  # answered: the next scene went
+        acks.clock_.t += WAIT_S
+        run(0.1)
+        assert len(drawn) == 3  # not answered within WAIT_S: one goes anyway, and the next waits WAIT_S again
+    finally:
+        page.answer()
+        s.close()
+
+
 def test_the_pace_drops_a_debt_it_cannot_catch_up():
     """Behind the speed's schedule by more than MAX_DEBT_WALL_S: measured from now on, not caught up
     in one burst; within it, the whole steps owed."""
