@@ -27,6 +27,7 @@ from sandbox.config.scenario import Scenario
 from sandbox.core.errors import ConfigError
 from sandbox.run.log import read_log
 from sandbox.report.geometry import attachment_world, quad_arm_length
+from web.acks import PageAcks
 from web.controls import ORDER, PAGE_HTML, fmt
 from web.loop import Loop, run_until_interrupted
 from web.plots import Plots, PlotSpec, log_window
@@ -94,6 +95,10 @@ class ReplayApp:
         self.server.gui.configure_theme(control_width="large")
         self._lock = threading.RLock()
         self.loop = Loop("playback", self._tick)
+        # Each scene goes when every page has applied the last, as in the live app (web/acks.py).
+        self.acks = acks = PageAcks(on_ack=self.loop.wake)
+        self.server.on_client_connect(acks.add)
+        self.server.on_client_disconnect(lambda client: acks.remove(client.client_id))
         self._last_wall = self._last_plot = 0.0
         self.playing = False
         self.speed = 1.0
@@ -280,12 +285,14 @@ class ReplayApp:
                 self._dirty = True
                 if self.t >= self.t_end:
                     self.playing = False
-            draw, self._dirty = self._dirty, False
+            draw = self._dirty and self.acks.ready()  # else drawn when the pages have caught up
+            self._dirty = self._dirty and not draw
             t, playing = self.t, self.playing
         self._last_wall = now
         if draw:
             plots = not playing or now - self._last_plot >= PLOT_S
             rows = self.draw(t, plots=plots)
+            self.acks.frame_sent()
             if plots:
                 self._last_plot = now
             self._muted(lambda: self._show_time(t, playing))

@@ -30,6 +30,10 @@ PATH_DECIMATE = 25  # one path point every 25 control steps (20 Hz at 500 Hz con
 TRAJ_SECONDS, TRAJ_DT = 30.0, 0.05
 # Shadows double the render passes; a software-rendered (headless) client then lags by seconds.
 NO_SHADOW = {"cast_shadow": False, "receive_shadow": False}
+# The flown and reference paths (hundreds of segments each) in screen pixels: a line of world
+# thickness is drawn twice (a core, then an antialiased fringe), and on a software-rendered page the
+# two paths alone cost about a quarter of each frame.
+PATH_LINE = {"thickness": 2.0, "thickness_units": "screen"}
 GHOST_RGB, GHOST_OPACITY = (95, 115, 235), 0.75  # a lighter copy in blue, opaque enough to read on any renderer
 WIND_M_PER_MPS = 0.1  # arrow length per m/s of wind (a 5 m/s wind: half a metre)
 WIND_RGB = (0, 170, 200)
@@ -74,11 +78,11 @@ class Scene:
         if not ghost:
             self.ghost = sc.add_frame("/desired", axes_length=0.3, axes_radius=0.008)
             self.trajectory = sc.add_line_segments("/trajectory", np.zeros((1, 2, 3), np.float32), REFERENCE_RGB,
-                                                   thickness=0.008)
+                                                   **PATH_LINE)
         self.cables = sc.add_line_segments(f"{p}/cables", np.zeros((1, 2, 3), np.float32), (0, 0, 0),
                                            thickness=0.009 if ghost else 0.015)
         self.path = sc.add_line_segments(f"{p}/path", np.zeros((1, 2, 3), np.float32),
-                                         GHOST_RGB if ghost else TRAIL_RGB, thickness=0.01)
+                                         GHOST_RGB if ghost else TRAIL_RGB, **PATH_LINE)
         self.wind = sc.add_arrows(f"{p}/wind", np.zeros((1, 2, 3), np.float32), WIND_RGB, shaft_radius=0.01,
                                   head_radius=0.03, head_length=0.06, visible=False)
         self.rotors: list = []  # per quadrotor, its four rotor discs
