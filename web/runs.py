@@ -20,6 +20,13 @@ if TYPE_CHECKING:
 WEB_DURATION_S = 3600.0  # the web run keeps going; the scenario's own duration is for `sandbox run`
 WEB_LOG_KEEP_S = 120.0  # the log keeps the last 2-4 simulated minutes: at most ~0.25 GB at 500 Hz
 REBUILDS = ("reset", "controller", "compare", "scenario", "cell")  # the commands that build new runs
+# A menu choice of the controller or side-by-side one already on screen builds nothing: the run goes
+# on. (A reset, a scenario, which re-reads its file, and a cell always build.)
+SAME_RUNS_IF_UNCHANGED = ("controller", "compare")
+
+
+def same_runs(spec: dict, on_screen: dict) -> bool:
+    return all(spec[k] == on_screen[k] for k in ("scenario", "controller", "compare", "cell"))
 
 
 def names_of(lanes) -> list[str]:
@@ -55,12 +62,13 @@ def merge_rebuild(spec: dict, kind: str, value) -> str | None:
     `keep`: the new runs take the values the user changed live. A reset keeps them when asked
     (value True); a change of controller or of the side-by-side one keeps them (same scenario); a
     scenario or an atlas cell brings its own."""
+    if kind == "compare" and value is not None and value == spec["controller"]:
+        return f"side by side: choose a controller other than {value}"
     spec["by"] = kind
     if kind == "reset":
         spec["keep"] = bool(value)
     elif kind in ("controller", "compare"):
-        if not (kind == "compare" and value is not None and value == spec["controller"]):
-            spec["keep"] = True
+        spec["keep"] = True
     else:
         spec["keep"] = False
     if kind == "controller":
@@ -68,8 +76,6 @@ def merge_rebuild(spec: dict, kind: str, value) -> str | None:
             spec["compare"] = spec["controller"]
         spec["controller"] = value
     elif kind == "compare":
-        if value is not None and value == spec["controller"]:
-            return f"side by side: choose a controller other than {value}"
         spec["compare"] = value
     elif kind == "scenario":
         spec["scenario"], spec["cell"] = value, None

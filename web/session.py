@@ -30,8 +30,8 @@ from sandbox.run.runner import ExitStatus
 from web.commands import Commands
 from web.notices import Notices
 from web.pacer import Pace
-from web.runs import (REBUILDS, WEB_DURATION_S, default_folder, make_lanes, merge_rebuild, mixer_text, names_of,
-                      save_lanes)
+from web.runs import (REBUILDS, SAME_RUNS_IF_UNCHANGED, WEB_DURATION_S, default_folder, make_lanes, merge_rebuild,
+                      mixer_text, names_of, same_runs, save_lanes)
 from web.settings import SPEEDS, DisturbanceState, knob_value, knobs_for, scenario_files
 
 REPO = Path(__file__).resolve().parents[1]
@@ -125,11 +125,14 @@ class Session(Commands):
             now = time.perf_counter()
             for kind, value, queued, queued_step in cmds:
                 if kind in REBUILDS:
-                    rebuild = rebuild or {"scenario": self.scenario_name, "controller": self.controller_name,
-                                          "compare": self.compare_name, "cell": self.cell, "keep": False}
-                    refused = merge_rebuild(rebuild, kind, value)
-                    if refused:
+                    on_screen = {"scenario": self.scenario_name, "controller": self.controller_name,
+                                 "compare": self.compare_name, "cell": self.cell, "keep": False}
+                    spec = dict(rebuild or on_screen)
+                    refused = merge_rebuild(spec, kind, value)
+                    if refused:  # nothing changes, the run goes on
                         self.notices.message = refused
+                    elif rebuild is not None or kind not in SAME_RUNS_IF_UNCHANGED or not same_runs(spec, on_screen):
+                        rebuild = spec
                     continue
                 if rebuild is not None:
                     self._rebuild(rebuild)

@@ -608,3 +608,30 @@ def test_a_menu_choice_restarts_the_run_and_keeps_what_was_typed(tmp_path):
         assert a.state.payload_mass == 1.0 and "with the file's values" in a.state.message
     finally:
         a.stop()
+
+
+def test_a_refused_or_unchanged_menu_choice_leaves_the_run_going(tmp_path):
+    """Side by side with the controller already on screen is refused and the run goes on with what
+    was typed; choosing the controller or the side-by-side one already on screen restarts nothing."""
+    a = App(HOVER, "adaptive_neuro", port=0, runs_dir=tmp_path / "runs", wait_for_page=False)
+    try:
+        a.advance(5)
+        a.set_payload_mass(2.5)
+        a.advance(5)
+        epoch, t = a.state.epoch, a.state.t
+        a.set_compare("adaptive_neuro")
+        a.advance(1)
+        st = a.state
+        assert st.message == "side by side: choose a controller other than adaptive_neuro"
+        assert (st.epoch, st.t, st.compare, st.payload_mass) == (epoch, t + a.runner.control_dt, None, 2.5)
+        assert a.controls.compare.value == "none"  # the menu shows what runs
+        for choose in (lambda: a.set_controller("adaptive_neuro"), lambda: a.set_compare(None)):
+            choose()
+            a.advance(1)
+            assert a.state.epoch == epoch and a.state.payload_mass == 2.5
+        assert a.state.t == pytest.approx(t + 3 * a.runner.control_dt)
+        a.set_compare("baseline")  # a real change restarts, keeping the typed mass
+        a.advance(1)
+        assert a.state.epoch == epoch + 1 and a.state.compare == "baseline" and a.state.payload_mass == 2.5
+    finally:
+        a.stop()
