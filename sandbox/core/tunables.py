@@ -45,7 +45,7 @@ class Tunable:
 
     def allowed(self) -> str:
         unit = f" {self.unit}" if self.unit else ""
-        zero = " or 0" if self.zero_allowed else ""
+        zero = " or 0" if self.zero_allowed and (self.low > 0 or (self.low == 0 and self.low_open)) else ""
         if math.isinf(self.high):
             return f"{'>' if self.low_open else '>='} {_g(self.low)}{unit}{zero}"
         return f"{'(' if self.low_open else '['}{_g(self.low)}, {_g(self.high)}]{unit}{zero}"

@@ -61,3 +61,11 @@ def test_number_box_reads_as_yaml_1_2(text, value):
 def test_number_box_refuses_what_yaml_1_2_reads_as_text(text):
     with pytest.raises(ValueError, match="gain: not a"):
         Tunable(name="g", label="gain", description="a gain", low=0.0, high=100.0).check(text)
+
+
+@pytest.mark.parametrize("low,low_open,says_or_0", [(0.0, False, False), (0.0, True, True), (0.5, False, True)])
+def test_a_range_names_zero_apart_only_when_it_does_not_hold_it(low, low_open, says_or_0):
+    t = Tunable(name="h", label="h", description="a gain 0 switches off", low=low, high=10.0, zero_allowed=True,
+                low_open=low_open)
+    assert t.allowed().endswith(" or 0") is says_or_0, t.allowed()
+    assert t.check("0") == 0.0
