@@ -9,9 +9,9 @@ within one frame: the scene is broadcast and the read goes on the page's own cha
 that are each in order). A page's thread asks after each scene sent (`frame_sent`) and records
 the answer; `ready` says whether the next scene may go.
 
-A page that has not answered within WAIT_S is not waited for any longer (the scene goes anyway, at
-least 1 / WAIT_S times a second), so a stuck page slows the others only that far; a page that has
-gone is dropped (`remove`, or its read failing). Nothing here imports Viser: a page is any object
+A page that has not answered within WAIT_S is sent the next scene anyway and waited for WAIT_S
+again: a stuck page gets a scene every WAIT_S, and slows the others to that rate at worst. A page
+that has gone is dropped (`remove`, or its read failing). Nothing here imports Viser: a page is any object
 with `client_id` and `local_storage.get_item(key, timeout=...)`.
 """
 
