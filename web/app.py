@@ -68,7 +68,6 @@ class App:
         self.controls: Controls | None = None
         self.atlas: AtlasView | None = None
         self._frames = 0
-        self.acks: PageAcks | None = None  # the pages' acknowledgements of each scene, which pace it (web/acks.py)
         if self.server is not None:
             from web.controls import Controls
             from web.plots import Plots
@@ -81,8 +80,8 @@ class App:
                 from web.atlas import AtlasView
 
                 self.atlas = AtlasView(self.session, self.server, atlas)
-            self.acks = acks = PageAcks()
-            self.session.pace.acks = acks
+            # Each scene waits for every page's acknowledgement of the last (web/acks.py).
+            self.session.pace.acks = acks = PageAcks()
 
             @self.server.on_client_connect
             def _(client) -> None:
@@ -95,8 +94,8 @@ class App:
             self._on_rebuild()
         self.pacer = FrameLoop(self.session, draw=self.render if server else None,
                                show_status=self.controls.show_status if self.controls is not None else None)
-        if self.acks is not None:
-            self.acks.on_ack = self.pacer.thread.wake  # a page's answer: the held scene may go now
+        if self.session.pace.acks is not None:
+            self.session.pace.acks.on_ack = self.pacer.thread.wake  # a page's answer: the held scene may go now
         self.session.publish()
 
     def __getattr__(self, name: str):
