@@ -10,17 +10,19 @@ TEST_STAMP := $(VENV)/.test-extras-stamp
 
 .PHONY: run test bench clean browser-deps
 
+# --no-compile: Python writes each module's bytecode when it is first imported, so only what is
+# used is compiled (pip's compile of every installed file took 18 of the install's 44 s).
 # The project and what a run needs. The extras are the tests' (pytest, Playwright, SciPy) and the
 # learning environments' (Gymnasium, PettingZoo): the web sandbox needs none of them, and with SciPy
 # installed numba imports it at start-up (its BLAS check), 0.3 s of every `sandbox run`.
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -e .
+	$(PY) -m pip install --quiet --no-compile -e .
 	touch $(STAMP)
 
 $(TEST_STAMP): $(STAMP)
-	$(PY) -m pip install --quiet -e '.[test,rl]'
+	$(PY) -m pip install --quiet --no-compile -e '.[test,rl]'
 	touch $(TEST_STAMP)
 
 # Only the default scenario's kernels are compiled before serving; another scenario compiles its own
@@ -36,10 +38,11 @@ browser-deps: $(TEST_STAMP)
 
 # tests/unit and tests/integration run on every core; the browser tests then run alone, since
 # Chromium's software renderer needs a core of its own to load its pages within the tests' waits.
-# First the static type check of sandbox/ and web/ (pyproject.toml [tool.mypy]).
+# First the static type check of sandbox/ and web/ (pyproject.toml [tool.mypy]), beside the
+# kernels' compile: of its two processes the realistic stages' ends about 28 s before the
+# controller's, which leaves a core to the type check.
 test: $(TEST_STAMP) browser-deps
-	$(PY) -m sandbox.warm
-	$(PY) -m mypy
+	$(PY) -m mypy & types=$$!; $(PY) -m sandbox.warm || { kill $$types; exit 1; }; wait $$types
 	$(PY) -m pytest tests/unit tests/integration
 	$(PY) -m pytest -n 0 tests/browser
 
