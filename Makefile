@@ -10,19 +10,19 @@ TEST_STAMP := $(VENV)/.test-extras-stamp
 
 .PHONY: run test bench clean browser-deps
 
-# --no-compile: Python writes each module's bytecode when it is first imported, so only what is
-# used is compiled (pip's compile of every installed file took 18 of the install's 44 s).
+# pip compiles every installed file's bytecode (keep it: where PYTHONDONTWRITEBYTECODE is set,
+# Python writes none itself and would compile each module again at every import).
 # The project and what a run needs. The extras are the tests' (pytest, Playwright, SciPy) and the
 # learning environments' (Gymnasium, PettingZoo): the web sandbox needs none of them, and with SciPy
 # installed numba imports it at start-up (its BLAS check), 0.3 s of every `sandbox run`.
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet --no-compile -e .
+	$(PY) -m pip install --quiet -e .
 	touch $(STAMP)
 
 $(TEST_STAMP): $(STAMP)
-	$(PY) -m pip install --quiet --no-compile -e '.[test,rl]'
+	$(PY) -m pip install --quiet -e '.[test,rl]'
 	touch $(TEST_STAMP)
 
 # Only the default scenario's kernels are compiled before serving; another scenario compiles its own
