@@ -39,6 +39,7 @@ from sandbox.cli import DEFAULT_WEB_SCENARIO
 from sandbox.config.load import load_scenario
 from tests.support.paths import REPO
 from web import browser
+from web.acks import WAIT_S
 from web.pacer import MAX_DEBT_WALL_S, STEP_ROUNDING
 
 # The module docstring says why: one frame of steps at x1 at most, whatever the load. `sandbox serve`
@@ -226,9 +227,11 @@ SCENE_HOOK = r"""
 PACED_WINDOW_S = 3.0
 # Each scene goes when the page has acknowledged the last (web/acks.py); the scene is broadcast and
 # the acknowledgement travels on the page's own channel, so one more may be under way: at most two
-# per drawn frame, and two at the window's edges. Unpaced, the server's 30-60 updates/s would reach a
-# software-rendered page drawing 5-15 frames/s.
+# per drawn frame, two at the window's edges, and one per WAIT_S the page takes to draw a frame (a
+# frame that slow lets one scene go unacknowledged). Unpaced, the server's 30-60 updates/s would
+# reach a software-rendered page drawing 5-15 frames/s.
 MAX_SCENES_PER_FRAME, EDGE_SCENES = 2, 2
+UNACKNOWLEDGED_SCENES = math.ceil(PACED_WINDOW_S / WAIT_S)
 
 
 def _box(page, label: str):
@@ -276,7 +279,8 @@ def test_refused_input_the_pages_frame_rate_and_notices_that_go_at_reset(tmp_pat
                 after = page.evaluate("() => ({...window.__scene})")
                 frames, scenes = after["frames"] - before["frames"], after["batches"] - before["batches"]
                 print(f"in {PACED_WINDOW_S:.0f} s the page drew {frames} frames and received {scenes} scene updates")
-                assert 0 < scenes <= MAX_SCENES_PER_FRAME * frames + EDGE_SCENES, (frames, scenes)
+                most = MAX_SCENES_PER_FRAME * frames + EDGE_SCENES + UNACKNOWLEDGED_SCENES
+                assert 0 < scenes <= most, (frames, scenes)
                 # Refused: out of range, then not a number; the box shows the value in force again.
                 _enter(page, "payload mass =", "50")
                 _wait_text(page, "payload mass: 50 is out of range; allowed: [0.1, 10] kg")
