@@ -14,7 +14,8 @@ locally without /usr/bin/chromium or playwright; fails in CI.
    The run waits for the page: opened LATE_S after the URL, the first view's simulated time is at
    most the wall time since the page was opened.
 2. Refused input (out of range, not a number) gives its message beside the box and leaves the plant
-   alone; the page shows its own frame rate; a divergence is explained in words and Pause is off;
+   alone (the server's own lines say so); a value typed into a number box reaches the plant within
+   the slider's bound in control steps; the scene reaches the page no faster than it draws; the page shows its own frame rate; a divergence is explained in words and Pause is off;
    the notices of a diverged run go at Reset.
 3. `serve --replay`: the time scrubber moves the scene to the log's rows (the positions the page
    received, against the log at two times).
@@ -157,15 +158,7 @@ def test_mass_slider_in_a_real_browser_reaches_the_server(server, tmp_path):
             t0 = time.monotonic()
             slider.press("End")  # to the slider's maximum, 10 kg for this scenario
             # The server's own report (a line per applied plant-mass change), independent of the page.
-            report, arrived = None, None
-            deadline = t0 + 10
-            while report is None and time.monotonic() < deadline:
-                try:
-                    arrived, line = lines.get(timeout=0.2)
-                except queue.Empty:
-                    continue
-                output.append(line)
-                report = APPLIED.search(line)
+            arrived, report = _server_report(lines, output, APPLIED, t0 + 10)
             assert report, "no report of the plant's mass change:\n" + "".join(output)
             applied_ms, applied_steps = float(report.group("ms")), int(report.group("steps"))
             assert applied_steps <= QUEUED_TO_PLANT_MAX_STEPS, f"queued -> plant {applied_steps} control steps"
@@ -234,6 +227,29 @@ MAX_SCENES_PER_FRAME, EDGE_SCENES = 2, 2
 UNACKNOWLEDGED_SCENES = math.ceil(PACED_WINDOW_S / WAIT_S)
 
 
+def _drain(lines: queue.Queue, output: list) -> None:
+    """The server's lines so far, into `output`."""
+    while True:
+        try:
+            output.append(lines.get_nowait()[1])
+        except queue.Empty:
+            return
+
+
+def _server_report(lines: queue.Queue, output: list, pattern: re.Pattern, deadline: float):
+    """(arrival time, match) of the server's first line matching `pattern` before `deadline`, or (None, None)."""
+    while time.monotonic() < deadline:
+        try:
+            arrived, line = lines.get(timeout=0.2)
+        except queue.Empty:
+            continue
+        output.append(line)
+        m = pattern.search(line)
+        if m:
+            return arrived, m
+    return None, None
+
+
 def _box(page, label: str):
     """The text box whose label starts with `label` (Viser's label is not tied to the input)."""
     return page.locator("div.mantine-Flex-root", has=page.locator("label", has_text=label)).last.locator("input")
@@ -288,9 +304,20 @@ def test_refused_input_the_pages_frame_rate_and_notices_that_go_at_reset(tmp_pat
                 _enter(page, "disturbance x =", "abc")
                 _wait_text(page, "disturbance x: not a number: 'abc'; allowed: [0, 3]")
                 assert "plant payload mass: 1.00 kg" in page.inner_text("body")
+                _drain(lines, output)
                 assert not [ln for ln in output if "m0 50 kg" in ln], "a refused value reached the plant"
-                # A payload the rotors cannot hold: the run diverges, the page says so.
+                # A payload the rotors cannot hold: the run diverges, the page says so. The typed value
+                # reaches the plant within one frame of steps of its queueing (the slider test's bound,
+                # in simulated time); the wall time from Enter to the server's report is printed.
+                entered = time.monotonic()
                 _enter(page, "payload mass =", "10")
+                arrived, report = _server_report(lines, output, APPLIED, entered + 30)
+                assert report, "no report of the plant's mass change:\n" + "".join(output)
+                hover_hz = load_scenario(REPO / "scenarios" / "hover.yaml").rates.control_hz
+                max_steps = math.floor(MAX_DEBT_WALL_S * hover_hz + STEP_ROUNDING) + 1
+                assert int(report.group("steps")) <= max_steps, report.group(0)
+                print(f"number box: Enter -> server report {(arrived - entered) * 1e3:.0f} ms "
+                      f"(queued -> plant {report.group('steps')} control steps)")
                 _toasts(page, "Simulation diverged").first.wait_for(timeout=SLOW_PAGE_MS)
                 _wait_text(page, "Reset starts again with the scenario's values")
                 _wait_text(page, "The payload was carried away")  # the banner says what happened, in words
