@@ -15,8 +15,9 @@ locally without /usr/bin/chromium or playwright; fails in CI.
    most the wall time since the page was opened.
 2. Refused input (out of range, not a number) gives its message beside the box and leaves the plant
    alone (the server's own lines say so); a value typed into a number box reaches the plant within
-   the slider's bound in control steps; the scene reaches the page no faster than it draws; the page shows its own frame rate; a divergence is explained in words and Pause is off;
-   the notices of a diverged run go at Reset.
+   the slider's bound in control steps; the scene reaches the page no faster than it draws; the
+   page shows its own frame rate; a divergence is explained in words and Pause is off; the notices
+   of a diverged run go at Reset.
 3. `serve --replay`: the time scrubber moves the scene to the log's rows (the positions the page
    received, against the log at two times).
 4. `serve --atlas`: a click on a cell opens that scenario live.
