@@ -177,29 +177,12 @@ def test_mass_slider_in_a_real_browser_reaches_the_server(server, tmp_path):
 
 # ------------------------------------------------------------------------------------------------
 # What the page receives: every decoded websocket batch passes from Viser's Web Worker to the page;
-# wrapping `Worker` (as web/bench.py does) keeps the last position each scene node was sent.
-POSITIONS_HOOK = r"""
+# wrapping `Worker` (as web/bench.py does) keeps the last position each scene node was sent
+# (window.__positions) and counts the batches that move or reshape a scene node against the frames
+# the page draws (window.__scene).
+PAGE_HOOK = r"""
 (() => {
   const P = window.__positions = {};
-  const W = window.Worker;
-  function Hooked(...args) {
-    const w = new W(...args);
-    w.addEventListener('message', (ev) => {
-      const d = ev.data;
-      if (!d || !Array.isArray(d.messages)) return;
-      for (const m of d.messages) if (m && m.type === 'SetPositionMessage') P[m.name] = m.position;
-    });
-    return w;
-  }
-  Hooked.prototype = W.prototype;
-  window.Worker = Hooked;
-})();
-"""
-
-
-# Scene updates the page receives (batches that move or reshape a scene node) against the frames it draws.
-SCENE_HOOK = r"""
-(() => {
   const S = window.__scene = {batches: 0, frames: 0};
   const SCENE = new Set(['SetPositionMessage', 'SetOrientationMessage', 'SceneNodeUpdateMessage']);
   const W = window.Worker;
@@ -207,8 +190,9 @@ SCENE_HOOK = r"""
     const w = new W(...args);
     w.addEventListener('message', (ev) => {
       const d = ev.data;
-      if (d && Array.isArray(d.messages) &&
-          d.messages.some((m) => m && SCENE.has(m.type))) S.batches++;
+      if (!d || !Array.isArray(d.messages)) return;
+      if (d.messages.some((m) => m && SCENE.has(m.type))) S.batches++;
+      for (const m of d.messages) if (m && m.type === 'SetPositionMessage') P[m.name] = m.position;
     });
     return w;
   }
@@ -281,7 +265,7 @@ def test_refused_input_the_pages_frame_rate_and_notices_that_go_at_reset(tmp_pat
             ctx = browser.launch(pw, tmp_path / "chromium-profile", TEST_VIEWPORT)
             try:
                 page = ctx.new_page()
-                page.add_init_script(SCENE_HOOK)
+                page.add_init_script(PAGE_HOOK)
                 page.goto(url)
                 _wait_text(page, "plant payload mass: 1.00 kg")
                 # The page's own drawn frame rate beside the server's update rate, which follows the
@@ -395,7 +379,7 @@ def test_replay_serves_a_saved_log_and_the_time_scrubber_moves_the_scene(tmp_pat
             ctx = browser.launch(pw, tmp_path / "chromium-profile", TEST_VIEWPORT)
             try:
                 page = ctx.new_page()
-                page.add_init_script(POSITIONS_HOOK)
+                page.add_init_script(PAGE_HOOK)
                 page.goto(url)
                 _wait_text(page, "replay t = 0.000 s")
                 wait_for_pose(page, 0)
